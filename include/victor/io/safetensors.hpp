@@ -307,7 +307,6 @@ class File {
     const std::size_t data_size = all.size() - data_start_;
 
     nlohmann::json header;
-    std::string duplicate;
     // The callback sees each top-level key, so a name given twice is an error, not silently the last one.
     std::vector<std::string> keys;
     auto on_event = [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
@@ -323,8 +322,6 @@ class File {
     std::ranges::sort(keys);
     if (const auto dup = std::ranges::adjacent_find(keys); dup != keys.end()) fail(*dup, "name appears twice in the header");
 
-    std::vector<std::pair<std::size_t, std::size_t>> spans;  // (begin, end) sorted below to check coverage
-    std::vector<const std::string*> span_names;
     for (const auto& [name, entry] : header.items()) {
       if (name == "__metadata__") {
         parse_metadata(entry);
