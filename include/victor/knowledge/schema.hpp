@@ -20,16 +20,24 @@ struct ObjectSpec {
   std::vector<std::string> states;  // state descriptions, e.g. "The drawer is open"
   std::vector<MotionId> motions;    // the motions that act on this object
   StateId default_state = 0;        // the state an object starts in when none is given
+  std::string note;                 // shown beside the object in the prompt, e.g. how the box opens
 };
 
 using Condition = std::pair<ObjectId, StateId>;  // "object is in state"
+using Conditions = std::vector<Condition>;       // all must hold
 
 struct StageTemplate {
   std::string name;                      // canonical phrase, e.g. "open the drawer"
   ObjectId object = 0;                   // the interacted object
-  std::vector<Condition> preconditions;  // must hold when the stage starts
-  std::vector<Condition> effects;        // hold once the stage is done
+  std::vector<Conditions> preconditions;  // one of these must hold when the stage starts (none: always)
+  Conditions effects;                     // hold once the stage is done
   std::vector<MotionId> motions;         // in order
+};
+
+// An instruction with its initial states, decomposed into the prompt's worked examples.
+struct SchemaExample {
+  std::string instruction;
+  ObjectStates initial;
 };
 
 struct Schema {
@@ -40,6 +48,7 @@ struct Schema {
   std::map<std::string, MotionId, std::less<>> motion_aliases;  // e.g. Table 7's "handle top" variants
   std::vector<StageTemplate> stages;
   std::vector<std::pair<std::string, std::string>> synonyms;    // phrase rewrites for the offline decomposer
+  std::vector<SchemaExample> examples;
 
   std::optional<ObjectId> find_object(std::string_view object) const {
     for (std::size_t i = 0; i < objects.size(); ++i)
@@ -96,9 +105,13 @@ struct Schema {
     for (std::size_t i = 0; i < objects.size(); ++i) s[i] = objects[i].default_state;
     return s;
   }
-  bool holds(const ObjectStates& states, const std::vector<Condition>& conditions) const {
+  static bool holds(const ObjectStates& states, const Conditions& conditions) {
     return std::all_of(conditions.begin(), conditions.end(),
                        [&](const Condition& c) { return states[c.first] == c.second; });
+  }
+  static bool holds_any(const ObjectStates& states, const std::vector<Conditions>& alternatives) {
+    return alternatives.empty() || std::any_of(alternatives.begin(), alternatives.end(),
+                                               [&](const Conditions& c) { return holds(states, c); });
   }
 
   static std::string join_quoted(const std::vector<std::string>& items) {
