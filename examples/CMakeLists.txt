@@ -1,5 +1,5 @@
 # Examples and command-line tools; the tests build and run them so they never rot.
-foreach(dir IN ITEMS toy_world task_cli clip_cli readme)
+foreach(dir IN ITEMS toy_world task_cli clip_cli readme rl)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
     add_subdirectory(${dir})
   endif()

@@ -1,0 +1,13 @@
+# Policy learning with VICtoR rewards in the toy world (issue 5): plotting, PPO, the baselines'
+# reward models, and the `experiment` and `demo` subcommands of victor-toyworld.
+add_library(victor_rl INTERFACE)
+target_include_directories(victor_rl INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(victor_rl INTERFACE victor_toyworld victor::victor)
+
+# The rl tests need these headers; tests/ is configured after examples/, so link once it exists.
+function(victor_rl_link_tests)
+  if(TARGET victor-tests-rl)
+    target_link_libraries(victor-tests-rl PRIVATE victor_rl)
+  endif()
+endfunction()
+cmake_language(DEFER DIRECTORY "${PROJECT_SOURCE_DIR}" CALL victor_rl_link_tests)
