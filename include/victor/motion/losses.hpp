@@ -1,0 +1,125 @@
+// The three InfoNCE objectives of the Motion Progress Evaluator (§4.3, eqs. for L_tcn, L_mcn, L_lfcn and
+// L_total) on a batch of frame triplets, with their exact gradients; the similarity S is the policy.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+#include <string>
+
+#include "victor/error.hpp"
+#include "victor/nn/parameter.hpp"
+
+namespace victor {
+
+// λ1, λ2, λ3 of L_total; 0 drops a term (the ablation of Table 5).
+struct MpeLossWeights {
+  double tcn = 1, mcn = 1, lfcn = 1;
+};
+
+// One sampled video of the batch: rows 3b, 3b+1, 3b+2 of the embeddings are its frames i < j < k.
+// `positive` is the row of l^b in the text matrix, `negative` that of l^{≠b}. An arbitrary-movement
+// video's l^b is l^n ("arbitrary movement") and its negative a motion's description.
+struct TripletLabel {
+  int positive = 0;
+  int negative = 0;
+  bool motion_video = true;  // false for the N arbitrary-movement videos: they enter L_mcn only
+};
+
+template <class T>
+struct MpeLosses {
+  T tcn = 0, mcn = 0, lfcn = 0, total = 0;
+};
+
+namespace detail {
+
+template <class T>
+T softplus(T z) {  // log(1 + e^z), stable for either sign
+  return std::max(z, T(0)) + std::log1p(std::exp(-std::abs(z)));
+}
+template <class T>
+T sigmoid(T z) {
+  return z >= 0 ? T(1) / (T(1) + std::exp(-z)) : std::exp(z) / (T(1) + std::exp(z));
+}
+
+// -log(e^a / (e^a + e^c)) = softplus(c - a); adds dL/da·∂a and dL/dc·∂c into the gradient rows.
+template <class T>
+T two_way_nce(T a, T c, T& da, T& dc) {
+  const T g = sigmoid(c - a);
+  da = -g;
+  dc = g;
+  return softplus(c - a);
+}
+
+// grad_a += w ∂S/∂a, grad_b += w ∂S/∂b for rows a, b (b may be a frozen text row: pass null).
+template <class S, class T>
+void add_similarity_gradient(const S& sim, const nn::Mat<T>& A, Eigen::Index ra, const nn::Mat<T>& Bm,
+                             Eigen::Index rb, T w, nn::Mat<T>& gA, nn::Mat<T>* gB) {
+  Eigen::Matrix<T, 1, Eigen::Dynamic> ga, gb;
+  sim.gradient(A.row(ra), Bm.row(rb), ga, gb);
+  gA.row(ra) += w * ga;
+  if (gB) gB->row(rb) += w * gb;
+}
+
+}  // namespace detail
+
+// Computes λ1 L_tcn + λ2 L_mcn + λ3 L_lfcn as the paper's sums (not means) over the batch and writes
+// dL/dF, dL/dM, dL/dP (resized, overwritten). F, M, P: 3·videos rows; text: one row per description.
+template <class S, class T>
+MpeLosses<T> mpe_losses(const S& sim, const nn::Mat<T>& F, const nn::Mat<T>& M, const nn::Mat<T>& P,
+                        const nn::Mat<T>& text, std::span<const TripletLabel> videos, const MpeLossWeights& w,
+                        nn::Mat<T>& dF, nn::Mat<T>& dM, nn::Mat<T>& dP) {
+  const Eigen::Index rows = Eigen::Index(3 * videos.size());
+  if (F.rows() != rows || M.rows() != rows || P.rows() != rows)
+    throw shape_error("mpe_losses: " + std::to_string(videos.size()) + " videos need " + std::to_string(rows) +
+                      " embedding rows, got f " + std::to_string(F.rows()) + ", m " + std::to_string(M.rows()) +
+                      ", p " + std::to_string(P.rows()));
+  dF.setZero(F.rows(), F.cols());
+  dM.setZero(M.rows(), M.cols());
+  dP.setZero(P.rows(), P.cols());
+  MpeLosses<T> L;
+  const T l1 = T(w.tcn), l2 = T(w.mcn), l3 = T(w.lfcn);
+  for (std::size_t b = 0; b < videos.size(); ++b) {
+    const TripletLabel& v = videos[b];
+    if (v.positive < 0 || v.positive >= text.rows() || v.negative < 0 || v.negative >= text.rows())
+      throw shape_error("mpe_losses: video " + std::to_string(b) + " names text rows " + std::to_string(v.positive) +
+                        " and " + std::to_string(v.negative) + ", there are " + std::to_string(text.rows()));
+    const Eigen::Index i = Eigen::Index(3 * b), j = i + 1, k = i + 2;
+
+    // L_tcn: frames (i, j) and (j, k) are positives, (i, k) the negative, on base embeddings.
+    if (v.motion_video && l1 != T(0)) {
+      const T c = sim(F.row(i), F.row(k));
+      for (auto [x, y] : {std::pair{i, j}, std::pair{j, k}}) {
+        T da, dc;
+        L.tcn += detail::two_way_nce(sim(F.row(x), F.row(y)), c, da, dc);
+        detail::add_similarity_gradient(sim, F, x, F, y, l1 * da, dF, &dF);
+        detail::add_similarity_gradient(sim, F, i, F, k, l1 * dc, dF, &dF);
+      }
+    }
+    // L_mcn: each frame's motion embedding against l^b (positive) and l^{≠b} (negative).
+    if (l2 != T(0)) {
+      for (Eigen::Index x : {i, j, k}) {
+        T da, dc;
+        L.mcn += detail::two_way_nce(sim(M.row(x), text.row(v.positive)), sim(M.row(x), text.row(v.negative)), da, dc);
+        detail::add_similarity_gradient(sim, M, x, text, v.positive, l2 * da, dM, static_cast<nn::Mat<T>*>(nullptr));
+        detail::add_similarity_gradient(sim, M, x, text, v.negative, l2 * dc, dM, static_cast<nn::Mat<T>*>(nullptr));
+      }
+    }
+    // L_lfcn: softmax over S(p_i, l^b), S(p_j, l^b), S(p_k, l^b) with the latest frame k as the target.
+    if (v.motion_video && l3 != T(0)) {
+      const T s[3] = {sim(P.row(i), text.row(v.positive)), sim(P.row(j), text.row(v.positive)),
+                      sim(P.row(k), text.row(v.positive))};
+      const T top = std::max({s[0], s[1], s[2]});
+      const T z = std::exp(s[0] - top) + std::exp(s[1] - top) + std::exp(s[2] - top);
+      L.lfcn += top + std::log(z) - s[2];
+      for (int x = 0; x < 3; ++x) {
+        const T ds = std::exp(s[x] - top) / z - (x == 2 ? T(1) : T(0));
+        detail::add_similarity_gradient(sim, P, i + x, text, v.positive, l3 * ds, dP, static_cast<nn::Mat<T>*>(nullptr));
+      }
+    }
+  }
+  L.total = l1 * L.tcn + l2 * L.mcn + l3 * L.lfcn;
+  return L;
+}
+
+}  // namespace victor

@@ -1,0 +1,133 @@
+// Trains the Motion Progress Evaluator (§4.3, eq. L_total, Adam): each step samples B motion videos and N
+// arbitrary-movement videos, one frame triplet i < j < k from each, and takes one Adam step on every
+// trainable parameter. Seeded per step, so the same seed gives the same weights and a resumed run continues
+// exactly where it stopped.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "victor/error.hpp"
+#include "victor/io/safetensors.hpp"
+#include "victor/motion/losses.hpp"
+#include "victor/motion/training_video.hpp"
+#include "victor/nn/adam.hpp"
+#include "victor/nn/checkpoint.hpp"
+#include "victor/nn/progress_bar.hpp"
+#include "victor/nn/random.hpp"
+#include "victor/similarity/negative_l2.hpp"
+
+namespace victor {
+
+struct MpeTrainConfig {
+  long steps = 2000;
+  int motion_videos = 32;    // B
+  int arbitrary_videos = 8;  // N
+  nn::Adam adam{.lr = 1e-3};
+  MpeLossWeights weights;
+  std::uint64_t seed = 0;
+};
+
+// Three distinct sorted frame indices of a video of n >= 3 frames.
+inline std::array<std::size_t, 3> sample_triplet(std::size_t n, nn::Rng& rng) {
+  std::size_t a = rng.index(n), b = rng.index(n - 1), c = rng.index(n - 2);
+  if (b >= a) ++b;
+  std::array<std::size_t, 3> t{a, b, 0};
+  std::sort(t.begin(), t.begin() + 2);
+  for (std::size_t x : {t[0], t[1]})
+    if (c >= x) ++c;
+  t[2] = c;
+  std::sort(t.begin(), t.end());
+  return t;
+}
+
+template <class Model, class S = NegativeL2>
+class MpeTrainer {
+ public:
+  using T = typename Model::scalar_type;
+
+  // text: motion_text_table(...) (one row per schema motion, l^n last).
+  MpeTrainer(Model& model, const Matrix& text, MpeTrainConfig config, S sim = {})
+      : model_(&model), text_(text.template cast<T>()), config_(std::move(config)), sim_(std::move(sim)) {
+    if (text_.rows() < 3) throw shape_error("MpeTrainer: the text table needs at least two motions and l^n");
+    if (std::size_t(text_.cols()) != model.text_dim())
+      throw shape_error("MpeTrainer: text embeddings have width " + std::to_string(text_.cols()) + ", the heads " +
+                        std::to_string(model.text_dim()));
+    model.collect(params_);
+    opt_ = config_.adam.make_state(params_);
+  }
+
+  long step_count() const { return long(opt_.step); }
+  const MpeTrainConfig& config() const { return config_; }
+  const nn::Parameters<T>& parameters() const { return params_; }
+
+  // One Adam step on a sampled batch; returns the batch's losses.
+  MpeLosses<T> step(std::span<const TrainingVideo> motion, std::span<const TrainingVideo> arbitrary) {
+    nn::Rng rng(config_.seed * 0x9E3779B97F4A7C15ull + std::uint64_t(opt_.step) + 1);
+    frames_.clear();
+    labels_.clear();
+    const int motions = int(text_.rows()) - 1, none = motions;
+    auto add = [&](const TrainingVideo& v, bool is_motion) {
+      if (v.frames.size() < 3) throw shape_error("MpeTrainer: a video needs at least 3 frames, got " +
+                                                 std::to_string(v.frames.size()));
+      for (std::size_t f : sample_triplet(v.frames.size(), rng)) frames_.push_back(v.frames[f]);
+      if (is_motion && (v.motion < 0 || v.motion >= motions))
+        throw shape_error("MpeTrainer: motion " + std::to_string(v.motion) + " is not in the text table");
+      int negative = int(rng.index(std::uint64_t(is_motion ? motions - 1 : motions)));
+      if (is_motion && negative >= v.motion) ++negative;  // another motion's description, l^{≠b}
+      labels_.push_back({is_motion ? v.motion : none, negative, is_motion});
+    };
+    if (motion.empty()) throw shape_error("MpeTrainer: no motion videos to train on");
+    for (int b = 0; b < config_.motion_videos; ++b) add(motion[rng.index(motion.size())], true);
+    if (!arbitrary.empty())
+      for (int b = 0; b < config_.arbitrary_videos; ++b) add(arbitrary[rng.index(arbitrary.size())], false);
+
+    model_->forward(frames_, F_, M_, P_, tape_);
+    const auto losses = mpe_losses(sim_, F_, M_, P_, text_, labels_, config_.weights, dF_, dM_, dP_);
+    nn::zero_grad(params_);
+    model_->backward(F_, tape_, dF_, dM_, dP_);
+    config_.adam.update(params_, opt_);
+    return losses;
+  }
+
+  // Steps until config.steps are done (continuing a resumed run), drawing a progress bar.
+  void train(std::span<const TrainingVideo> motion, std::span<const TrainingVideo> arbitrary,
+             nn::ProgressBar bar = nn::ProgressBar(0)) {
+    bar.resume_from(step_count());
+    while (step_count() < config_.steps) {
+      const auto l = step(motion, arbitrary);
+      bar.update(step_count(), {{"tcn", double(l.tcn)}, {"mcn", double(l.mcn)}, {"lfcn", double(l.lfcn)}});
+    }
+  }
+
+  // Optimiser state for resuming: Adam moments and step under "<prefix>adam.".
+  void save_state(safetensors::Writer& w, const std::string& prefix) const
+    requires std::is_same_v<T, float>
+  {
+    nn::write_adam_state(w, params_, opt_, prefix + "adam.");
+  }
+  void load_state(const safetensors::File& f, const std::string& prefix)
+    requires std::is_same_v<T, float>
+  {
+    opt_ = nn::read_adam_state(f, params_, prefix + "adam.");
+  }
+
+ private:
+  Model* model_;
+  nn::Mat<T> text_;
+  MpeTrainConfig config_;
+  S sim_;
+  nn::Parameters<T> params_;
+  nn::AdamState<T> opt_;
+  // Batch scratch, reused every step.
+  std::vector<ImageView> frames_;
+  std::vector<TripletLabel> labels_;
+  nn::Mat<T> F_, M_, P_, dF_, dM_, dP_;
+  typename Model::tape_type tape_;
+};
+
+}  // namespace victor
