@@ -1,0 +1,69 @@
+// Option parsing for victor-toyworld subcommands: "--name value" options and "--flag" switches.
+#pragma once
+
+#include <charconv>
+#include <cstdint>
+#include <initializer_list>
+#include <map>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace victor::toyworld::cli {
+
+// A command line that does not fit the command's usage (exit code 2).
+class usage_error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Args {
+ public:
+  Args(const std::vector<std::string>& args, std::initializer_list<std::string_view> options,
+       std::initializer_list<std::string_view> flags = {}) {
+    const std::set<std::string_view> opt(options), flg(flags);
+    for (std::size_t i = 0; i < args.size(); ++i) {
+      const std::string& a = args[i];
+      if (flg.count(a)) {
+        flags_.insert(a);
+      } else if (opt.count(a)) {
+        if (i + 1 >= args.size()) throw usage_error("option " + a + " needs a value");
+        if (values_.count(a)) throw usage_error("option " + a + " given twice");
+        values_[a] = args[++i];
+      } else {
+        throw usage_error("unknown argument \"" + a + "\"");
+      }
+    }
+  }
+
+  bool flag(std::string_view name) const { return flags_.count(std::string(name)) > 0; }
+  std::optional<std::string> get(std::string_view name) const {
+    auto it = values_.find(std::string(name));
+    if (it == values_.end()) return std::nullopt;
+    return it->second;
+  }
+  std::string required(std::string_view name) const {
+    if (auto v = get(name)) return *v;
+    throw usage_error("missing option " + std::string(name));
+  }
+  template <class T>
+  T number(std::string_view name, T fallback, T lo, T hi) const {
+    auto v = get(name);
+    if (!v) return fallback;
+    T out{};
+    const auto [end, ec] = std::from_chars(v->data(), v->data() + v->size(), out);
+    if (ec != std::errc() || end != v->data() + v->size() || out < lo || out > hi)
+      throw usage_error("option " + std::string(name) + " expects a number in [" + std::to_string(lo) + ", " +
+                        std::to_string(hi) + "], got \"" + *v + "\"");
+    return out;
+  }
+
+ private:
+  std::map<std::string, std::string> values_;
+  std::set<std::string> flags_;
+};
+
+}  // namespace victor::toyworld::cli

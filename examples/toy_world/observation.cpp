@@ -1,0 +1,52 @@
+// Toy world to victor value types (see observation.hpp).
+#include "observation.hpp"
+
+#include <string>
+
+#include "victor/error.hpp"
+
+namespace victor::toyworld {
+
+SchemaMap::SchemaMap(const Schema& schema) : schema_objects_(schema.objects.size()) {
+  for (int o = 0; o < object_count; ++o) {
+    objects_[o] = schema.object_index(object_names[o], "toy world object");
+    for (int s = 0; s < state_counts[o]; ++s)
+      states_[o][s] = schema.state_index(objects_[o], state_descriptions[o][s], "toy world state");
+  }
+  for (int m = 0; m < motion_count; ++m) motions_[m] = schema.motion_index(motion_descriptions[m], "toy world motion");
+}
+
+ObjectStates SchemaMap::states(const WorldStates& s) const {
+  ObjectStates out(schema_objects_);
+  for (int o = 0; o < object_count; ++o) out[std::size_t(objects_[o])] = states_[o][s.s[o]];
+  return out;
+}
+
+ObjectBoxes SchemaMap::boxes(const GroundTruthBoxes& b) const {
+  ObjectBoxes out;
+  out.count = schema_objects_;
+  for (int o = 0; o < object_count; ++o) {
+    const auto i = std::size_t(objects_[o]);
+    out.box[i] = Box{b[o].x0, b[o].y0, b[o].x1, b[o].y1};
+    out.present[i] = true;
+  }
+  return out;
+}
+
+const Observation& Observer::observe(const World& w, bool success, std::optional<std::pair<Motion, float>> motion) {
+  renderer_.render(w, frame_);
+  states_ = map_.states(w.states());
+  boxes_ = map_.boxes(renderer_.boxes(w));
+  observation_ = Observation{};
+  observation_.frame = frame_.view();
+  observation_.states = &states_;
+  observation_.boxes = &boxes_;
+  observation_.task_success = success;
+  if (motion) {
+    motion_ = {map_.motion(motion->first), motion->second};
+    observation_.motion = &motion_;
+  }
+  return observation_;
+}
+
+}  // namespace victor::toyworld
