@@ -1,0 +1,160 @@
+// Checkpoints of the learned components in safetensors: parameters under a prefix, and the architecture
+// (encoder, heads, classifier and text-encoder settings) as JSON metadata so a file rebuilds its own model.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "victor/encoders/hash_text_encoder.hpp"
+#include "victor/encoders/pixel_encoder.hpp"
+#include "victor/io/safetensors.hpp"
+#include "victor/motion/mpe_model.hpp"
+#include "victor/nn/checkpoint.hpp"
+#include "victor/stage/state_classifier.hpp"
+
+namespace victor {
+
+inline std::string activation_name(nn::Activation a) {
+  switch (a) {
+    case nn::Activation::relu: return "relu";
+    case nn::Activation::tanh: return "tanh";
+    case nn::Activation::gelu: return "gelu";
+    case nn::Activation::identity: return "identity";
+  }
+  return "relu";
+}
+
+inline nlohmann::json to_json(const PixelEncoderConfig& c) {
+  return {{"input", c.input}, {"hidden", c.hidden}, {"dim", c.dim}, {"activation", activation_name(c.activation)}};
+}
+inline nlohmann::json to_json(const MpeHeadConfig& c) {
+  return {{"hidden", c.hidden}, {"activation", activation_name(c.activation)}};
+}
+inline nlohmann::json to_json(const StateClassifierConfig& c) {
+  return {{"crop", c.crop}, {"margin", c.margin}, {"encoder_hidden", c.encoder_hidden}, {"features", c.features},
+          {"relevance_hidden", c.relevance_hidden}};
+}
+inline nlohmann::json to_json(const HashTextEncoder& t) {
+  return {{"width", t.width}, {"scale", t.scale}, {"word_weight", t.word_weight}, {"bigram_weight", t.bigram_weight},
+          {"sentence_weight", t.sentence_weight}, {"seed", t.seed}};
+}
+
+// Reads a JSON object stored in the metadata entry `key`; errors name the file and the key.
+inline nlohmann::json metadata_json(const safetensors::File& f, const std::string& key) {
+  const auto it = f.metadata().find(key);
+  if (it == f.metadata().end()) throw format_error("checkpoint '" + f.label() + "': no metadata entry '" + key + "'");
+  try {
+    auto j = nlohmann::json::parse(it->second);
+    if (!j.is_object()) throw format_error("not an object");
+    return j;
+  } catch (const std::exception& e) {
+    throw format_error("checkpoint '" + f.label() + "': metadata '" + key + "' is not a JSON object: " + e.what());
+  }
+}
+
+template <class Config, class Fn>
+Config config_from(const safetensors::File& f, const std::string& key, Fn&& fill) {
+  const auto j = metadata_json(f, key);
+  Config c;
+  try {
+    fill(j, c);
+  } catch (const nlohmann::json::exception& e) {
+    throw format_error("checkpoint '" + f.label() + "': metadata '" + key + "': " + e.what());
+  } catch (const parse_error& e) {
+    throw format_error("checkpoint '" + f.label() + "': metadata '" + key + "': " + e.what());
+  }
+  return c;
+}
+
+inline PixelEncoderConfig pixel_encoder_config(const safetensors::File& f, const std::string& key) {
+  return config_from<PixelEncoderConfig>(f, key, [](const nlohmann::json& j, PixelEncoderConfig& c) {
+    c.input = j.at("input");
+    c.hidden = j.at("hidden").get<std::vector<int>>();
+    c.dim = j.at("dim");
+    c.activation = nn::parse_activation(j.at("activation").get<std::string>());
+  });
+}
+inline MpeHeadConfig head_config(const safetensors::File& f, const std::string& key) {
+  return config_from<MpeHeadConfig>(f, key, [](const nlohmann::json& j, MpeHeadConfig& c) {
+    c.hidden = j.at("hidden").get<std::vector<int>>();
+    c.activation = nn::parse_activation(j.at("activation").get<std::string>());
+  });
+}
+inline StateClassifierConfig state_classifier_config(const safetensors::File& f, const std::string& key) {
+  return config_from<StateClassifierConfig>(f, key, [](const nlohmann::json& j, StateClassifierConfig& c) {
+    c.crop = j.at("crop");
+    c.margin = j.at("margin");
+    c.encoder_hidden = j.at("encoder_hidden").get<std::vector<int>>();
+    c.features = j.at("features");
+    c.relevance_hidden = j.at("relevance_hidden").get<std::vector<int>>();
+  });
+}
+inline HashTextEncoder hash_text_encoder(const safetensors::File& f, const std::string& key) {
+  return config_from<HashTextEncoder>(f, key, [](const nlohmann::json& j, HashTextEncoder& t) {
+    t.width = j.at("width");
+    t.scale = j.at("scale");
+    t.word_weight = j.at("word_weight");
+    t.bigram_weight = j.at("bigram_weight");
+    t.sentence_weight = j.at("sentence_weight");
+    t.seed = j.at("seed");
+  });
+}
+
+// The MPE with a pixel encoder: architecture under "<prefix>encoder"/"<prefix>heads"/"<prefix>text_dim"
+// metadata and parameters under the prefix.
+inline void write_pixel_mpe(safetensors::Writer& w, MotionProgressModel<PixelEncoder<float>>& model,
+                            const std::string& prefix) {
+  w.metadata(prefix + "encoder", to_json(model.encoder().config()).dump());
+  w.metadata(prefix + "heads", to_json(model.head_config()).dump());
+  w.metadata(prefix + "text_dim", std::to_string(model.text_dim()));
+  nn::Parameters<float> params;
+  model.collect(params);
+  nn::write_parameters(w, params, prefix);
+}
+
+inline MotionProgressModel<PixelEncoder<float>> read_pixel_mpe(const safetensors::File& f, const std::string& prefix) {
+  const auto enc = pixel_encoder_config(f, prefix + "encoder");
+  const auto heads = head_config(f, prefix + "heads");
+  const auto it = f.metadata().find(prefix + "text_dim");
+  if (it == f.metadata().end()) throw format_error("checkpoint '" + f.label() + "': no metadata entry '" + prefix + "text_dim'");
+  int text_dim = 0;
+  try {
+    text_dim = std::stoi(it->second);
+  } catch (const std::exception&) {
+  }
+  if (text_dim <= 0 || text_dim > 1 << 16)
+    throw format_error("checkpoint '" + f.label() + "': metadata '" + prefix + "text_dim' is \"" + it->second +
+                       "\", expected a positive width");
+  if (enc.input <= 0 || enc.input > 1024 || enc.dim <= 0 || enc.dim > 1 << 16)
+    throw format_error("checkpoint '" + f.label() + "': metadata '" + prefix + "encoder' has an implausible size");
+  nn::Rng rng(0);
+  MotionProgressModel<PixelEncoder<float>> model(PixelEncoder<float>(enc, rng), std::size_t(text_dim), heads, rng);
+  nn::Parameters<float> params;
+  model.collect(params);
+  nn::read_parameters(f, params, prefix);
+  return model;
+}
+
+inline void write_state_classifier(safetensors::Writer& w, StateClassifier<float>& model, const std::string& prefix) {
+  w.metadata(prefix + "config", to_json(model.config()).dump());
+  nn::Parameters<float> params;
+  model.collect(params);
+  nn::write_parameters(w, params, prefix);
+}
+
+template <TextEncoder Text>
+StateClassifier<float> read_state_classifier(const safetensors::File& f, const std::string& prefix, const Schema& schema,
+                                             const Text& text) {
+  const auto cfg = state_classifier_config(f, prefix + "config");
+  if (cfg.crop <= 0 || cfg.crop > 512 || cfg.features <= 0 || cfg.features > 1 << 16)
+    throw format_error("checkpoint '" + f.label() + "': metadata '" + prefix + "config' has an implausible size");
+  nn::Rng rng(0);
+  StateClassifier<float> model(schema, text, cfg, rng);
+  nn::Parameters<float> params;
+  model.collect(params);
+  nn::read_parameters(f, params, prefix);
+  return model;
+}
+
+}  // namespace victor

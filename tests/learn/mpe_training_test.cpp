@@ -1,0 +1,145 @@
+// MPE training (§4.3): seeded runs whose loss falls and whose motion head beats chance on held-out videos,
+// bit-for-bit reproducibility, exact resume from a checkpoint, and the loss switches.
+#include <catch2/catch.hpp>
+
+#include "learn_config.hpp"
+#include "synthetic_videos.hpp"
+#include "victor/encoders/hash_text_encoder.hpp"
+#include "victor/encoders/pixel_encoder.hpp"
+#include "victor/motion/checkpoint.hpp"
+#include "victor/motion/text_table.hpp"
+#include "victor/motion/trainer.hpp"
+
+using namespace victor;
+
+namespace {
+
+using Model = MotionProgressModel<PixelEncoder<float>>;
+
+Model make_model(std::uint64_t seed, std::size_t text_dim) {
+  nn::Rng rng(seed);
+  return Model(PixelEncoder<float>({.input = 16, .hidden = {64}, .dim = 32}, rng), text_dim, {.hidden = {32}}, rng);
+}
+
+MpeTrainConfig small_config(std::uint64_t seed, long steps) {
+  return {.steps = steps, .motion_videos = 16, .arbitrary_videos = 4, .adam = {.lr = 3e-3}, .weights = {}, .seed = seed};
+}
+
+// Fraction of held-out frames whose nearest motion text (among all four) is their own motion.
+double motion_accuracy(const Model& model, const Matrix& text, std::span<const TrainingVideo> videos) {
+  const nn::Mat<float> motions = text.topRows(text.rows() - 1);
+  int right = 0, total = 0;
+  Model::tape_type tape;
+  nn::Mat<float> f, m, p;
+  for (const auto& v : videos) {
+    model.forward(v.frames, f, m, p, tape);
+    Matrix s;
+    NegativeL2{}.pairwise(m, motions, s);
+    for (Eigen::Index r = 0; r < s.rows(); ++r) {
+      Eigen::Index best;
+      s.row(r).maxCoeff(&best);
+      right += best == v.motion;
+      ++total;
+    }
+  }
+  return double(right) / total;
+}
+
+bool same_parameters(Model& a, Model& b) {
+  nn::Parameters<float> pa, pb;
+  a.collect(pa);
+  b.collect(pb);
+  for (std::size_t i = 0; i < pa.size(); ++i)
+    if (*pa[i].value != *pb[i].value) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("a short seeded MPE run lowers the loss and recognises motions far above chance", "[learn][mpe]") {
+  const test::SyntheticVideos train(1, 24, 16), held_out(2, 6, 0);
+  const auto schema = test::synthetic_schema();
+  const HashTextEncoder text{.width = 16};
+  const Matrix table = motion_text_table(*schema, text);
+  const long steps = test::scaled_steps(240);
+  double accuracy = 0;
+  for (std::uint64_t attempt = 0; attempt < 3 && accuracy < 0.8; ++attempt) {  // bounded retries
+    Model model = make_model(10 + attempt, text.dim());
+    MpeTrainer trainer(model, table, small_config(attempt, steps));
+    double first = 0, last = 0;
+    for (long s = 0; s < steps; ++s) {
+      const double l = trainer.step(train.motion, train.arbitrary).total;
+      if (s < 20) first += l / 20;
+      if (s >= steps - 20) last += l / 20;
+    }
+    CHECK(last < 0.7 * first);
+    accuracy = motion_accuracy(model, table, held_out.motion);
+  }
+  CHECK(accuracy >= 0.8);  // chance is 0.25
+}
+
+TEST_CASE("MPE training is reproducible bit for bit and resumes exactly from a checkpoint", "[learn][mpe]") {
+  const test::SyntheticVideos train(3, 4, 4);
+  const auto schema = test::synthetic_schema();
+  const HashTextEncoder text{.width = 16};
+  const Matrix table = motion_text_table(*schema, text);
+
+  Model a = make_model(1, text.dim()), b = make_model(1, text.dim());
+  MpeTrainer ta(a, table, small_config(5, 12)), tb(b, table, small_config(5, 12));
+  ta.train(train.motion, train.arbitrary);
+  tb.train(train.motion, train.arbitrary);
+  CHECK(same_parameters(a, b));
+
+  // Six steps, save, reload into a fresh model and trainer, six more: the same as twelve straight.
+  Model c = make_model(1, text.dim());
+  MpeTrainer tc(c, table, small_config(5, 6));
+  tc.train(train.motion, train.arbitrary);
+  safetensors::Writer w;
+  write_pixel_mpe(w, c, "mpe.");
+  tc.save_state(w, "mpe.");
+  const auto file = safetensors::from_bytes(w.to_bytes(), "resume");
+  Model d = read_pixel_mpe(file, "mpe.");
+  MpeTrainer td(d, table, small_config(5, 12));
+  td.load_state(file, "mpe.");
+  CHECK(td.step_count() == 6);
+  td.train(train.motion, train.arbitrary);
+  CHECK(td.step_count() == 12);
+  CHECK(same_parameters(a, d));
+
+  Model e = make_model(2, text.dim());
+  CHECK_FALSE(same_parameters(a, e));
+}
+
+TEST_CASE("dropping a loss term zeroes it and its gradient", "[learn][mpe]") {
+  const test::SyntheticVideos train(4, 2, 2);
+  const auto schema = test::synthetic_schema();
+  const HashTextEncoder text{.width = 16};
+  const Matrix table = motion_text_table(*schema, text);
+  Model model = make_model(3, text.dim());
+  auto cfg = small_config(0, 1);
+  cfg.weights = {.tcn = 0, .mcn = 1, .lfcn = 0};
+  MpeTrainer trainer(model, table, cfg);
+  const auto l = trainer.step(train.motion, train.arbitrary);
+  CHECK(l.tcn == 0);
+  CHECK(l.lfcn == 0);
+  CHECK(l.mcn > 0);
+  CHECK(l.total == l.mcn);
+}
+
+TEST_CASE("the trainer rejects bad inputs with clear errors", "[learn][mpe]") {
+  const auto schema = test::synthetic_schema();
+  const HashTextEncoder text{.width = 16};
+  const Matrix table = motion_text_table(*schema, text);
+  Model model = make_model(3, text.dim());
+  CHECK_THROWS_WITH(MpeTrainer(model, Matrix(5, 8), small_config(0, 1)), Catch::Contains("width 8"));
+  MpeTrainer trainer(model, table, small_config(0, 1));
+  std::vector<TrainingVideo> none;
+  CHECK_THROWS_WITH(trainer.step(none, none), Catch::Contains("no motion videos"));
+  test::SyntheticVideos train(4, 1, 0);
+  train.motion[0].frames.resize(2);
+  std::vector<TrainingVideo> shortv{train.motion[0]};
+  CHECK_THROWS_WITH(trainer.step(shortv, none), Catch::Contains("at least 3 frames"));
+  train.motion[1].motion = 9;
+  std::vector<TrainingVideo> badlabel{train.motion[1]};
+  CHECK_THROWS_WITH(trainer.step(badlabel, none), Catch::Contains("motion 9"));
+}
