@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "render.hpp"
+#include "victor/error.hpp"
 #include "victor/image.hpp"
 #include "vocabulary.hpp"
 #include "world.hpp"

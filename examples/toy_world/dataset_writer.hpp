@@ -15,7 +15,7 @@ struct DatasetConfig {
   int arbitrary = -1;        // arbitrary-movement videos; -1: twice per_motion
   int per_misordered = 20;   // videos per misordered case (task, stage)
   int size = 64;             // square frames
-  int task_frames = 32;      // task and misordered videos keep at most this many frames, evenly spaced
+  int task_frames = 20;      // task and misordered videos keep at most this many frames, evenly spaced
   int validation_every = 10; // episode i of each group goes to validation when i % this == this - 1
   std::uint64_t seed = 0;
 };

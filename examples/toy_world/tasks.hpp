@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "victor/error.hpp"
 #include "world.hpp"
 
 namespace victor::toyworld {

@@ -43,5 +43,5 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(make_dataset, {"make-dataset", "write motion, arbitrary, task and misordered videos",
                                        "--out DIR [--per-motion 150] [--per-task 150] [--arbitrary N] "
-                                       "[--per-misordered 20] [--size 64] [--task-frames 32] [--seed S]",
+                                       "[--per-misordered 20] [--size 64] [--task-frames 20] [--seed S]",
                                        run});

@@ -1,0 +1,74 @@
+// victor-toyworld experiment: PPO with each named reward on each task and seed (§5.2–5.3), writing
+// results.json, the paper's Tables 1–3 as markdown, learning curves and potential-curve figures.
+#include <Eigen/Core>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "experiment_options.hpp"
+#include "report.hpp"
+
+namespace {
+
+using namespace victor;
+
+std::vector<std::string> split(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');) {
+    while (!item.empty() && item.front() == ' ') item.erase(item.begin());
+    while (!item.empty() && item.back() == ' ') item.pop_back();
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+int run(const std::vector<std::string>& argv) {
+  namespace tw = victor::toyworld;
+  const tw::cli::Args a(argv, {"--tasks", "--rewards", "--seeds", "--out", "--steps-scale", "--threads", "--envs",
+                               "--eval-episodes", "--per-motion", "--per-task", "--reward-steps", "--seed"});
+  const std::string task_list = a.required("--tasks"), out = a.required("--out");
+  const std::vector<std::string> rewards = split(a.required("--rewards"));
+  const int seeds = a.number("--seeds", 3, 1, 100);
+  std::vector<int> tasks;
+  if (task_list == "all")
+    for (int t = 0; t < tw::task_count; ++t) tasks.push_back(t);
+  else
+    for (const auto& name : split(task_list)) tasks.push_back(tw::task_index(name));  // unknown: exit 1, names them
+  if (tasks.empty() || rewards.empty()) throw tw::cli::usage_error("--tasks and --rewards need at least one name");
+  const rl::ExperimentOptions options = rl::experiment_options(a);
+  Eigen::setNbThreads(1);  // parallelism is over runs, one per core
+
+  const auto start = std::chrono::steady_clock::now();
+  std::filesystem::create_directories(out);
+  std::fprintf(stderr, "experiment: %zu tasks x %zu rewards x %d seeds on %d threads, steps scale %g\n", tasks.size(),
+               rewards.size(), seeds, options.experiment.threads, options.experiment.steps_scale);
+  const rl::RewardZoo zoo(options.zoo, rewards, &std::cerr);
+  const auto runs = rl::run_experiment(tasks, rewards, seeds, zoo, options.experiment, stderr);
+  const auto results = rl::summarise(runs);
+
+  std::string command = "victor-toyworld experiment";
+  for (const auto& s : argv) command += " " + (s.find(' ') != std::string::npos ? "\"" + s + "\"" : s);
+  const std::filesystem::path dir(out);
+  rl::write_results_json(dir / "results.json", results);
+  rl::write_tables_markdown(dir / "tables.md", results, command);
+  rl::write_learning_curves(dir / "learning_curves.png", runs, tasks, rewards);
+  std::fprintf(stderr, "writing potential-curve figures ...\n");
+  rl::write_potential_figures(dir, zoo, rewards);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("wrote %s/{results.json,tables.md,learning_curves.png,potential_*.png} in %.0f s\n", out.c_str(), seconds);
+  return 0;
+}
+
+}  // namespace
+
+VICTOR_TOYWORLD_COMMAND(experiment,
+                        {"experiment", "PPO with the named rewards on the tasks (Tables 1-3, learning and potential curves)",
+                         "--tasks all|\"TASK,TASK,...\" --rewards \"NAME,...\" --seeds K [--steps-scale X] --out DIR "
+                         "[--threads N] [--envs N] [--eval-episodes N] [--per-motion N] [--per-task N] [--reward-steps N] [--seed S]",
+                         run});

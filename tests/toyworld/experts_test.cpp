@@ -1,0 +1,121 @@
+// The scripted experts: every motion from random valid starts, every task, the labels of their
+// rollouts, arbitrary movements and misordered videos.
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "experts.hpp"
+
+using namespace victor::toyworld;
+
+TEST_CASE("every motion expert succeeds from at least 99% of random valid starts", "[toyworld][experts]") {
+  constexpr int trials = 200;
+  for (int m = 0; m < motion_count; ++m) {
+    int ok = 0;
+    for (int i = 0; i < trials; ++i) {
+      const World start = random_start(Motion(m), 7919 * std::uint64_t(m) + i);
+      REQUIRE(can_start(Motion(m), start));
+      ok += run_motion(start, Motion(m), 31 * std::uint64_t(i) + 5).success;
+    }
+    INFO(description(Motion(m)));
+    CHECK(ok >= trials * 99 / 100);
+  }
+}
+
+TEST_CASE("a motion that cannot start is refused", "[toyworld][experts]") {
+  World w;
+  w.reset({{state::closed, state::closed, state::closed, state::in_box}}, 1);  // block under the lid
+  CHECK_FALSE(can_start(Motion::reach_block, w));
+  CHECK_FALSE(can_start(Motion::push_drawer, w));  // drawer closed
+  CHECK_FALSE(can_start(Motion::pull_drawer, w));  // gripper not at the handle
+  CHECK_FALSE(run_motion(w, Motion::reach_block, 1).success);
+}
+
+TEST_CASE("every task expert succeeds on all 11 tasks, following Table 7's motions", "[toyworld][experts]") {
+  for (int t = 0; t < task_count; ++t) {
+    const auto motions = task_motions(t);
+    for (std::uint64_t seed = 0; seed < 10; ++seed) {
+      const Rollout r = run_task(t, seed);
+      INFO(task_names[t] << " seed " << seed);
+      REQUIRE(r.success);
+      CHECK_FALSE(task_success(t, r.frames.front()));
+      // The motion labels run through the task's motions in order; progress rises to 1 in each.
+      std::size_t next = 0;
+      for (std::size_t k = 1; k < r.frames.size(); ++k) {
+        if (k == 1 || r.motion[k] != r.motion[k - 1]) {
+          REQUIRE(next < motions.size());
+          CHECK(r.motion[k] == int(motions[next]));
+          if (k > 1) CHECK(r.progress[k - 1] == 1.0f);
+          ++next;
+        } else {
+          CHECK(r.progress[k] > r.progress[k - 1]);
+        }
+      }
+      CHECK(next == motions.size());
+      CHECK(r.progress.back() == 1.0f);
+    }
+  }
+}
+
+TEST_CASE("task success predicates follow Table 8", "[toyworld][tasks]") {
+  const int open_drawer = task_index("open the drawer"), reach = task_index("reach the blue block");
+  World w;
+  w.reset(task(open_drawer).initial, 3);
+  CHECK_FALSE(task_success(open_drawer, w));
+  w.reset({{state::open, state::closed, state::closed, state::on_table}}, 3);
+  CHECK(task_success(open_drawer, w));
+  CHECK_FALSE(task_success(reach, w));
+  CHECK_THROWS_AS(task_index("open the fridge"), victor::schema_error);
+  CHECK_THROWS_WITH(task_index("open the fridge"), Catch::Contains("open the box then open the light then pick the blue block"));
+}
+
+TEST_CASE("the labels agree with the world state at every frame", "[toyworld][experts]") {
+  // A rollout's motion label at frame t is the motion whose precondition held when it started, and
+  // object states only change in the motions that act on them.
+  for (int t = 0; t < task_count; ++t) {
+    const Rollout r = run_task(t, 42);
+    REQUIRE(r.success);
+    for (std::size_t k = 1; k < r.frames.size(); ++k) {
+      const WorldStates a = r.frames[k - 1].states(), b = r.frames[k].states();
+      const Object acted = object_of(Motion(r.motion[k]));
+      for (int o = 0; o < object_count; ++o)
+        if (Object(o) != acted) CHECK(a.s[o] == b.s[o]);
+      if (r.motion[k] != r.motion[k - 1]) CHECK(can_start(Motion(r.motion[k]), r.frames[k - 1]));
+    }
+  }
+}
+
+TEST_CASE("arbitrary movements achieve nothing", "[toyworld][experts]") {
+  for (std::uint64_t seed = 0; seed < 30; ++seed) {
+    const Rollout r = run_arbitrary(seed, 20);
+    REQUIRE(r.frames.size() == 21);
+    for (const World& w : r.frames) {
+      CHECK(w.states() == r.frames.front().states());
+      CHECK(w.drawer_opening() == r.frames.front().drawer_opening());
+      CHECK(w.lid_opening() == r.frames.front().lid_opening());
+      CHECK_FALSE(w.holding());
+    }
+    for (int m : r.motion) CHECK(m == -1);
+    CHECK((r.frames.back().gripper() - r.frames.front().gripper()).max_abs() > 0);
+  }
+}
+
+TEST_CASE("misordered videos perform a later stage first and never reach the next stage", "[toyworld][experts]") {
+  const auto cases = misordered_cases();
+  bool paper_case = false;  // Appendix B.1: "reach the blue block" for the light-drawer-reach task
+  for (const auto& c : cases) {
+    const auto& spec = task(c.task);
+    REQUIRE(c.stage >= 1);
+    if (spec.name == "open the light then open the drawer then reach the blue block" && c.motions.size() == 1 &&
+        c.motions[0] == Motion::reach_block)
+      paper_case = true;
+    for (std::uint64_t seed = 0; seed < 5; ++seed) {
+      const Rollout r = run_misordered(c, seed);
+      REQUIRE(r.success);
+      CHECK(r.frames.front().states() == spec.initial);
+      CHECK_FALSE(stage_goal(spec.stages[0].kind, r.frames.back()));
+    }
+  }
+  CHECK(paper_case);
+  CHECK(cases.size() >= 5);
+}
