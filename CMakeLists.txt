@@ -14,6 +14,7 @@ target_link_libraries(victor INTERFACE ${VICTOR_DEPENDENCY_TARGETS})
 
 if(PROJECT_IS_TOP_LEVEL)
   include(cmake/install-rules.cmake)
+  include(cmake/build-flags.cmake)
   option(VICTOR_BUILD_TESTS "Build the test suite" ON)
   option(VICTOR_BUILD_EXAMPLES "Build the examples and command-line tools" ON)
   option(VICTOR_BUILD_BENCHMARKS "Build victor-bench" ON)

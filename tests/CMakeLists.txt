@@ -8,6 +8,10 @@ target_compile_definitions(victor_test_main PUBLIC
   VICTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VICTOR_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
   VICTOR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_include_directories(victor_test_main PUBLIC "${PROJECT_SOURCE_DIR}/examples")
+
+# The command-line tools the tests run, as VICTOR_TASK_CLI, VICTOR_TOYWORLD_CLI, VICTOR_CLIP_CLI.
+set(victor_cli_targets victor-task victor-toyworld victor-clip)
 
 # victor_test_area(<area> [LIBRARIES libs...]) builds victor-tests-<area> from tests/<area>/*_test.cpp.
 function(victor_test_area area)
@@ -18,6 +22,14 @@ function(victor_test_area area)
   endif()
   add_executable(victor-tests-${area} ${sources})
   target_link_libraries(victor-tests-${area} PRIVATE victor_test_main ${ARG_LIBRARIES})
+  foreach(cli IN LISTS victor_cli_targets)
+    if(TARGET ${cli})
+      string(REPLACE "victor-" "" name "${cli}")
+      string(TOUPPER "${name}" name)
+      target_compile_definitions(victor-tests-${area} PRIVATE VICTOR_${name}_CLI="$<TARGET_FILE:${cli}>")
+      add_dependencies(victor-tests-${area} ${cli})
+    endif()
+  endforeach()
   catch_discover_tests(victor-tests-${area} TEST_PREFIX "${area}: " PROPERTIES TIMEOUT 600)
 endfunction()
 

@@ -28,6 +28,7 @@ struct NegativeL2 : PairwiseFromRows<NegativeL2> {
   // All pairs through ||a||² + ||b||² - 2 a·b, one GEMM; clamped at 0 against rounding.
   template <class A, class B, class Out>
   void pairwise(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b, Out& out) const {
+    check_width(a.cols(), b.cols());
     out.noalias() = a * b.transpose();
     out *= -2;
     out.colwise() += a.rowwise().squaredNorm();

@@ -1,6 +1,8 @@
 // Row-wise and all-pairs forms of a similarity defined on two row vectors (CRTP base).
 #pragma once
 
+#include "victor/tensor.hpp"
+
 #include <Eigen/Core>
 
 #include "victor/error.hpp"

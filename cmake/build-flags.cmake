@@ -1,0 +1,11 @@
+# Flags for victor's own tests, examples and benchmarks (never forced on consumers of the library).
+set(VICTOR_WARNING_FLAGS "" CACHE STRING "Warning flags for victor's own targets")
+set(VICTOR_SANITIZER_FLAGS "" CACHE STRING "Sanitizer flags for victor's own targets (compile and link)")
+option(VICTOR_NATIVE "Compile victor's own targets for this machine's CPU (-march=native)" OFF)
+separate_arguments(_victor_warnings UNIX_COMMAND "${VICTOR_WARNING_FLAGS}")
+separate_arguments(_victor_sanitizers UNIX_COMMAND "${VICTOR_SANITIZER_FLAGS}")
+add_compile_options(${_victor_warnings} ${_victor_sanitizers})
+add_link_options(${_victor_sanitizers})
+if(VICTOR_NATIVE)
+  add_compile_options(-march=native)
+endif()
