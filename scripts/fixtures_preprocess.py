@@ -5,7 +5,8 @@ images/     small PNG/BMP/JPEG files in several modes (L, LA, RGBA, P, RGB) and 
             `Image.open(f).convert("RGB")` of each as raw interleaved uint8 (`*.rgb`).
 preprocess/ deterministic test images of odd sizes (`src_WxH.png`) and CLIP's preprocessing of each
             before normalisation (`out_WxH.png`, 224x224 RGB), plus `cases.json` with the intermediate
-            sizes and a sample of the normalised floats.
+            sizes and a sample of the normalised floats, and `sweep.json`: the CRC-32 of the crop for
+            48 more sizes of images given by a formula the C++ test computes too.
 
 CLIP's transform is torchvision Compose([Resize(224, BICUBIC), CenterCrop(224), ToTensor(), Normalize]).
 torchvision is not installed, so its size arithmetic is reproduced here from its source:
@@ -16,9 +17,9 @@ torchvision is not installed, so its size arithmetic is reproduced here from its
   ToTensor:      float32(u8) / 255;  Normalize: (x - mean) / std, both in float32.
 Run: /usr/bin/python3 scripts/fixtures_preprocess.py
 """
-import io
 import json
 import os
+import zlib
 
 import numpy as np
 from PIL import Image
@@ -96,6 +97,31 @@ def write_preprocess():
                    "size": SIZE, "mean": MEAN.tolist(), "std": STD.tolist(), "cases": cases}, f, indent=1)
 
 
+def formula_image(w, h, kind):
+    """An image both this script and the C++ test compute: hashed noise (kind 0) or a sawtooth (kind 1)."""
+    y, x, c = np.mgrid[0:h, 0:w, 0:3].astype(np.uint32)
+    if kind == 0:
+        with np.errstate(over="ignore"):
+            v = (x * np.uint32(73856093)) ^ (y * np.uint32(19349663)) ^ (c * np.uint32(83492791))
+        return ((v >> np.uint32(11)) & np.uint32(255)).astype(np.uint8)
+    return (((x + 2 * y + 50 * c) * 3) & 255).astype(np.uint8)
+
+
+def write_sweep():
+    """CRC-32 of Pillow's result for many sizes of formula images (no pixels committed)."""
+    rng = np.random.RandomState(5)
+    sizes = [(1, 1), (1, 2), (2, 1), (3, 7), (7, 3), (223, 223), (225, 225), (447, 448), (449, 224), (224, 449),
+             (1500, 224), (224, 1500), (2, 999), (999, 2), (112, 113), (896, 672), (1000, 1000), (300, 300)]
+    sizes += [(int(rng.randint(1, 900)), int(rng.randint(1, 900))) for _ in range(30)]
+    cases = []
+    for i, (w, h) in enumerate(sizes):
+        kind = i % 2
+        out, _, _ = clip_uint8(Image.fromarray(formula_image(w, h, kind), "RGB"))
+        cases.append({"width": w, "height": h, "kind": kind, "crc32": zlib.crc32(out.tobytes())})
+    with open(os.path.join(ROOT, "preprocess", "sweep.json"), "w") as f:
+        json.dump({"reference": "Pillow 9.4, CRC-32 (zlib) of the 224x224 RGB crop", "cases": cases}, f, indent=0)
+
+
 def write_images():
     out_dir = os.path.join(ROOT, "images")
     os.makedirs(out_dir, exist_ok=True)
@@ -125,3 +151,4 @@ def write_images():
 if __name__ == "__main__":
     write_images()
     write_preprocess()
+    write_sweep()

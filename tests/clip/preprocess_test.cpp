@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <zlib.h>
 
 #include "victor/encoders/clip/preprocess.hpp"
 
@@ -29,7 +30,35 @@ std::size_t differing_bytes(std::span<const std::uint8_t> a, std::span<const std
   return n;
 }
 
+// The formula images of scripts/fixtures_preprocess.py (formula_image).
+victor::Image formula_image(int w, int h, int kind) {
+  victor::Image img(w, h, 3);
+  for (std::uint32_t y = 0; y < std::uint32_t(h); ++y)
+    for (std::uint32_t x = 0; x < std::uint32_t(w); ++x)
+      for (std::uint32_t c = 0; c < 3; ++c) {
+        const std::uint32_t hashed = (x * 73856093u) ^ (y * 19349663u) ^ (c * 83492791u);
+        img.pixel(int(x), int(y))[c] = std::uint8_t(kind == 0 ? (hashed >> 11) & 255u : ((x + 2 * y + 50 * c) * 3) & 255u);
+      }
+  return img;
+}
+
 }  // namespace
+
+TEST_CASE("a sweep of 48 sizes, 1x1 to 1500x224, matches Pillow's CRC-32 exactly", "[preprocess]") {
+  std::ifstream in(dir + "sweep.json");
+  REQUIRE(in);
+  const auto sweep = nlohmann::json::parse(in)["cases"];
+  REQUIRE(sweep.size() >= 40);
+  const Preprocessor pre;
+  victor::clip::PreprocessScratch scratch;
+  std::vector<std::uint8_t> crop(224 * 224 * 3);
+  for (const auto& c : sweep) {
+    const int w = c["width"].get<int>(), h = c["height"].get<int>();
+    INFO(w << "x" << h << " kind " << c["kind"].get<int>());
+    pre.crop_rgb(formula_image(w, h, c["kind"].get<int>()).view(), crop, scratch);
+    CHECK(crc32(0, crop.data(), uInt(crop.size())) == c["crc32"].get<std::uint32_t>());
+  }
+}
 
 TEST_CASE("resize + centre crop equal Pillow 9.4 bit for bit, upscaled and downscaled", "[preprocess]") {
   const Preprocessor pre;
