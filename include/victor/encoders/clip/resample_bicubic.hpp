@@ -87,7 +87,8 @@ inline std::uint8_t clip8(std::int32_t v) { return std::uint8_t(std::clamp(v >> 
 
 struct Scratch {
   Taps horizontal, vertical;
-  std::vector<std::uint8_t> rows;  // the horizontal pass, packed RGB
+  std::vector<std::uint8_t> rows;   // the horizontal pass, packed RGB
+  std::vector<std::int32_t> sums;  // one output row of the vertical pass
 };
 
 // The window [left, left + width) x [top, top + height) of `image` resized to out_w x out_h, as packed RGB
@@ -137,8 +138,9 @@ inline void resize_window(const ImageView& image, int out_w, int out_h, int left
     }
   }
 
-  // Vertical pass (or the rows as they are).
+  // Vertical pass (or the rows as they are), accumulated a whole row at a time so it vectorises.
   const std::size_t row_bytes = std::size_t(width) * 3;
+  s.sums.resize(row_bytes);
   for (int y = 0; y < height; ++y) {
     std::uint8_t* dst = &out[std::size_t(y) * row_bytes];
     if (!need_vertical) {
@@ -147,12 +149,13 @@ inline void resize_window(const ImageView& image, int out_w, int out_h, int left
     }
     const int ymin = s.vertical.bounds[std::size_t(y) * 2] - row_first, n = s.vertical.bounds[std::size_t(y) * 2 + 1];
     const std::int32_t* k = &s.vertical.taps[std::size_t(y) * std::size_t(s.vertical.ksize)];
-    for (std::size_t i = 0; i < row_bytes; ++i) {
-      std::int32_t acc = 1 << (precision_bits - 1);
-      const std::uint8_t* p = &s.rows[std::size_t(ymin) * row_bytes + i];
-      for (int j = 0; j < n; ++j, p += row_bytes) acc += *p * k[j];
-      dst[i] = clip8(acc);
+    std::fill(s.sums.begin(), s.sums.end(), std::int32_t(1) << (precision_bits - 1));
+    for (int j = 0; j < n; ++j) {
+      const std::uint8_t* p = &s.rows[std::size_t(ymin + j) * row_bytes];
+      const std::int32_t kj = k[j];
+      for (std::size_t i = 0; i < row_bytes; ++i) s.sums[i] += p[i] * kj;
     }
+    for (std::size_t i = 0; i < row_bytes; ++i) dst[i] = clip8(s.sums[i]);
   }
 }
 
