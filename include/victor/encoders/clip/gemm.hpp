@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <concepts>
+#include <cstddef>
+#include <new>
 #include <utility>
 #include <vector>
 
@@ -37,7 +39,19 @@ concept GemmBackend = std::copyable<G> && requires(const G& g, Matrix w, const t
 
 namespace detail {
 
-using AlignedBuffer = std::vector<float, Eigen::aligned_allocator<float>>;
+// Cache-line aligned storage through operator new (so allocation counters and sanitizers see it).
+template <class T>
+struct CacheAligned {
+  using value_type = T;
+  CacheAligned() = default;
+  template <class U>
+  CacheAligned(const CacheAligned<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{64})); }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t{64}); }
+  friend bool operator==(const CacheAligned&, const CacheAligned&) { return true; }
+};
+
+using AlignedBuffer = std::vector<float, CacheAligned<float>>;
 
 inline int thread_index() {
 #ifdef _OPENMP

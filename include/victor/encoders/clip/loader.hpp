@@ -274,6 +274,23 @@ Weights<> load_weights(const S& src, const LoadOptions& options = {}) {
   return w;
 }
 
+// The weights as a safetensors file in scheme `n` (e.g. to convert between namings or save a checkpoint).
+inline safetensors::Writer to_safetensors(const Weights<>& w, Naming n) {
+  safetensors::Writer out;
+  // bindings() hands out write pointers; here they are only read.
+  for (const Binding& b : bindings(n, const_cast<Weights<>&>(w))) {
+    std::size_t count = 1;
+    for (auto d : b.shape) count *= std::size_t(d);
+    if (!b.transposed) {
+      out.add(b.name, std::span<const float>(b.destination, count), b.shape);
+      continue;
+    }
+    const Matrix stored = Eigen::Map<const Matrix>(b.destination, b.shape[1], b.shape[0]).transpose();
+    out.add(b.name, std::span<const float>(stored.data(), count), b.shape);
+  }
+  return out;
+}
+
 // Loads a CLIP safetensors checkpoint (HF `model.safetensors` or an OpenAI state dict saved as safetensors).
 inline Weights<> load_weights(const std::filesystem::path& path, const LoadOptions& options = {}) {
   return load_weights(SafetensorsSource(safetensors::open(path)), options);
