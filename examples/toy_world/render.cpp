@@ -22,6 +22,20 @@ constexpr Rgb lamp_post{120, 120, 130}, light_on{255, 232, 60}, light_halo{255, 
 constexpr Rgb block_c{36, 76, 232}, arm{140, 142, 156}, palm{236, 122, 28}, finger{196, 88, 18};
 
 Rgb shade(Rgb c, double f) { return {std::uint8_t(c.r * f), std::uint8_t(c.g * f), std::uint8_t(c.b * f)}; }
+double v_of(double y, double z) { return v_origin + y * v_per_y - z * v_per_z; }  // in image heights
+
+// Whether any of the block's top face is seen past what covers it when it rests in the drawer (the
+// cabinet and the tray's front wall) or in the box (the lid), as draw_scene paints them.
+bool block_seen(const World& w) {
+  const double h = geom::block_half;
+  const Vec3 b = w.block();
+  if (w.holding() || w.block_support() == state::on_table) return true;
+  const double top = b.z + h;
+  if (w.block_support() == state::in_drawer)
+    return b.y + h > geom::cabinet.hi.y &&
+           v_of(std::max(geom::cabinet.hi.y, b.y - h), top) < v_of(w.drawer_front(), geom::tray_wall);
+  return v_of(b.y - h, top) < v_of(w.lid_back(), w.lid().hi.z);
+}
 }  // namespace
 
 struct Renderer::Canvas {
@@ -180,7 +194,7 @@ GroundTruthBoxes Renderer::boxes(const World& w) const {
                         float(bulb_v + r * v_per_y * height_)});
   out[int(Object::light)] = clip(light);
   PixelBox block = clip(project({{blk.x - h, blk.y - h, blk.z - h}, {blk.x + h, blk.y + h, blk.z + h}}));
-  block.visible = w.holding() || w.block_accessible();
+  block.visible = block_seen(w);
   out[int(Object::blue_block)] = block;
   return out;
 }

@@ -16,7 +16,8 @@ struct Rgb {
 };
 
 // One object's box in pixel coordinates, [x0, x1) x [y0, y1); `visible` is false when the object is
-// hidden (the block inside a closed drawer or under the lid), where the box is where it would be seen.
+// hidden (the block wholly inside the drawer's cabinet or under the lid), where the box is where it
+// would be seen. The gripper may cover a visible object.
 struct PixelBox {
   float x0 = 0, y0 = 0, x1 = 0, y1 = 0;
   bool visible = true;

@@ -41,7 +41,7 @@ void World::reset(const WorldStates& states, std::uint64_t seed) {
     tray_x_ = rng.uniform(geom::tray_x0 + 0.04 + h, geom::tray_x1 - 0.04 - h);
     tray_dy_ = -rng.uniform(0.08, 0.13);
   } else if (support_ == state::in_box) {
-    block_ = {rng.uniform(0.64, 0.82), rng.uniform(0.17, 0.22), 0.02 + h};
+    block_ = {rng.uniform(0.64, 0.82), rng.uniform(0.175, 0.22), 0.02 + h};  // wholly under a closed lid
   } else {
     const auto& t = geom::free_table;
     block_ = {rng.uniform(t.lo.x, t.hi.x), rng.uniform(t.lo.y, t.hi.y), h};

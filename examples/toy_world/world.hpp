@@ -36,7 +36,7 @@ inline constexpr double drawer_travel = 0.24;  // the tray front moves from y = 
 inline constexpr double handle_x = 0.225, handle_z = 0.12;
 
 inline constexpr Cuboid box_body{{0.58, 0.12, 0.0}, {0.88, 0.40, 0.16}};
-inline constexpr double lid_thickness = 0.02, lid_travel = 0.22;
+inline constexpr double lid_thickness = 0.02, lid_travel = 0.26;
 inline constexpr double holder_x = 0.73, holder_dy = 0.14, holder_z = 0.20;  // knob on the lid top
 inline constexpr double holder_offset = 0.06;  // gripper stands this far behind/in front of the knob
 

@@ -121,12 +121,18 @@ TEST_CASE("the lid slides forward from behind its holder and backward from in fr
   w.step(Action::move_y_pos);
   CHECK(w.lid_opening() == l0);
   go(w, w.holder() - Vec3{0, geom::holder_offset, 0});
-  for (int i = 0; i < 10; ++i) w.step(Action::move_y_pos);
+  const double behind = w.lid_opening();
+  w.step(Action::move_y_pos);
+  const double l1 = w.lid_opening();
+  CHECK(l1 == Approx(behind + geom::step / geom::lid_travel));
+  w.step(Action::move_y_neg);  // behind: pulling back does nothing
+  CHECK(w.lid_opening() == l1);
+  go(w, w.holder() - Vec3{0, geom::holder_offset, 0});
+  for (int i = 0; i < 8; ++i) w.step(Action::move_y_pos);
   CHECK(w.lid_opening() == 1.0);
   CHECK(w.states()[Object::box] == state::open);
   CHECK(w.block_accessible());
-  for (int i = 0; i < 3; ++i) w.step(Action::move_y_neg);  // behind: pulling back does nothing
-  CHECK(w.lid_opening() == 1.0);
+  go(w, w.gripper() + Vec3{0, 0, 0.2});  // lift clear before going round to the front
   go(w, w.holder() + Vec3{0, geom::holder_offset, 0});
   for (int i = 0; i < 10; ++i) w.step(Action::move_y_neg);
   CHECK(w.lid_opening() == 0.0);

@@ -1,0 +1,177 @@
+// victor-toyworld eval-reward: measures a trained reward model on the validation split and prints one JSON
+// object: motion accuracy among each stage's candidates, object-state accuracy, the Spearman correlation of phi
+// with time on successful task videos, and how often misordered videos advanced the stage.
+#include <algorithm>
+#include <cstdio>
+#include <numeric>
+
+#include <nlohmann/json.hpp>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "learned_reward.hpp"
+#include "tasks.hpp"
+#include "victor/knowledge/decomposer.hpp"
+
+namespace victor::toyworld {
+namespace {
+
+std::vector<double> ranks(const std::vector<double>& v) {
+  std::vector<std::size_t> idx(v.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::stable_sort(idx.begin(), idx.end(), [&](auto a, auto b) { return v[a] < v[b]; });
+  std::vector<double> r(v.size());
+  for (std::size_t i = 0; i < idx.size();) {  // ties share their average rank
+    std::size_t j = i;
+    while (j + 1 < idx.size() && v[idx[j + 1]] == v[idx[i]]) ++j;
+    for (std::size_t k = i; k <= j; ++k) r[idx[k]] = 0.5 * double(i + j);
+    i = j + 1;
+  }
+  return r;
+}
+
+// Spearman's rho of the series against its time index.
+double spearman_with_time(const std::vector<double>& y) {
+  std::vector<double> t(y.size());
+  std::iota(t.begin(), t.end(), 0.0);
+  const auto a = ranks(y), b = ranks(t);
+  const double ma = std::accumulate(a.begin(), a.end(), 0.0) / double(a.size());
+  const double mb = std::accumulate(b.begin(), b.end(), 0.0) / double(b.size());
+  double num = 0, da = 0, db = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    num += (a[i] - ma) * (b[i] - mb);
+    da += (a[i] - ma) * (a[i] - ma);
+    db += (b[i] - mb) * (b[i] - mb);
+  }
+  return da > 0 && db > 0 ? num / std::sqrt(da * db) : 0.0;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The observations of a dataset episode (frames and detector boxes only: no ground-truth states or motions).
+struct EpisodeObservations {
+  TrainingVideo video;
+  std::vector<Observation> obs;
+  EpisodeObservations(const DatasetReader& data, std::size_t e, const SchemaMap& map) : video(episode_video(data, e, map)) {
+    for (std::size_t i = 0; i < video.frames.size(); ++i) obs.push_back({video.frames[i], nullptr, &video.boxes[i], nullptr, false});
+  }
+};
+
+// The stage, potential and motion of every frame of an episode under the task's knowledge.
+std::vector<StepInfo> score_episode(const LearnedVictor& model, const TaskKnowledge& k, const EpisodeObservations& ep) {
+  auto episode = model.begin(k);
+  std::vector<StepInfo> out;
+  for (const auto& o : ep.obs) out.push_back(model.step(episode, o));
+  return out;
+}
+
+int run(const std::vector<std::string>& argv) {
+  const cli::Args args(argv, {"--data", "--model"});
+  const std::filesystem::path data_dir = args.required("--data"), model_path = args.required("--model");
+  const auto schema = schemas::paper_sim();
+  const SchemaMap map(*schema);
+  const LearnedReward learned = LearnedReward::load(model_path, *schema);
+  const LearnedVictor model = learned.reward_model();
+  const DatasetReader val(data_dir, Split::validation);
+
+  // Motion head among the candidates of every stage template holding the frame's motion; confidence on arbitrary videos.
+  const LearnedEvaluator& evaluator = model.evaluator();
+  std::size_t motion_right = 0, motion_total = 0, rejected = 0, arbitrary_frames = 0;
+  for (const auto kind : {EpisodeKind::motion, EpisodeKind::arbitrary}) {
+    for (std::size_t e : val.episodes_of(kind)) {
+      const EpisodeObservations ep(val, e, map);
+      for (std::size_t t = 0; t < schema->stages.size(); ++t) {
+        const auto& st = schema->stages[t];
+        const auto it = std::find(st.motions.begin(), st.motions.end(), ep.video.motion);
+        if (kind == EpisodeKind::motion && it == st.motions.end()) continue;
+        TaskKnowledge k;
+        k.schema = schema;
+        k.stages.push_back({st.name, st.object, schema->default_states(), st.motions});
+        const auto cache = evaluator.prepare(k);
+        auto ws = evaluator.make_workspace(cache, ep.obs.size());
+        std::vector<StageIndex> stages(ep.obs.size(), 0);
+        std::vector<MotionEstimate> est(ep.obs.size());
+        evaluator.evaluate(cache, ep.obs, stages, est, ws);
+        for (std::size_t i = 0; i < est.size(); ++i) {
+          if (kind == EpisodeKind::arbitrary) {
+            rejected += !(est[i].confidence > evaluator.lambda_c());
+            ++arbitrary_frames;
+            continue;
+          }
+          // The raw argmax (eq. motion*), before the confidence gate.
+          Eigen::Index best = 0;
+          Matrix s;
+          NegativeL2{}.pairwise(ws.m.row(Eigen::Index(i)), cache.stage_motions[0], s);
+          s.row(0).maxCoeff(&best);
+          motion_right += st.motions[std::size_t(best)] == ep.video.motion;
+          ++motion_total;
+        }
+      }
+    }
+  }
+
+  // Object states of every validation frame whose object has a box.
+  std::size_t state_right = 0, state_total = 0;
+  auto states_ws = model.state_estimator().make_workspace(*schema, 64);
+  for (std::size_t e = 0; e < val.episode_count(); ++e) {
+    const EpisodeObservations ep(val, e, map);
+    std::vector<ObjectStates> out(ep.obs.size());
+    model.state_estimator().estimate(ep.obs, out, states_ws);
+    for (std::size_t i = 0; i < out.size(); ++i)
+      for (std::size_t c = 0; c < out[i].size(); ++c) {
+        state_right += out[i][c] == ep.video.states[i][c];
+        ++state_total;
+      }
+  }
+
+  // phi against time on successful task videos; stage advances on misordered videos.
+  std::vector<double> rho;
+  nlohmann::json per_task = nlohmann::json::object();
+  std::vector<std::vector<double>> task_rho(task_names.size());
+  for (std::size_t e : val.episodes_of(EpisodeKind::task)) {
+    const EpisodeObservations ep(val, e, map);
+    const int task = val.episode(e).task;
+    const TaskKnowledge k = decompose(schema, task_names[std::size_t(task)], ep.video.states.front());
+    std::vector<double> phi;
+    for (const auto& s : score_episode(model, k, ep)) phi.push_back(s.potential);
+    rho.push_back(spearman_with_time(phi));
+    task_rho[std::size_t(task)].push_back(rho.back());
+  }
+  for (std::size_t t = 0; t < task_names.size(); ++t)
+    if (!task_rho[t].empty()) per_task[std::string(task_names[t])] = median(task_rho[t]);
+  std::size_t advanced = 0, misordered = 0;
+  for (std::size_t e : val.episodes_of(EpisodeKind::misordered)) {
+    const EpisodeObservations ep(val, e, map);
+    const TaskKnowledge k = decompose(schema, task_names[std::size_t(val.episode(e).task)], ep.video.states.front());
+    const auto steps = score_episode(model, k, ep);
+    const StageIndex first = steps.front().stage;
+    advanced += std::any_of(steps.begin(), steps.end(), [&](const StepInfo& s) { return s.stage > first; });
+    ++misordered;
+  }
+
+  const nlohmann::json result = {
+      {"motion_accuracy", motion_total ? double(motion_right) / double(motion_total) : 0.0},
+      {"motion_frames", motion_total},
+      {"arbitrary_rejection", arbitrary_frames ? double(rejected) / double(arbitrary_frames) : 0.0},
+      {"state_accuracy", state_total ? double(state_right) / double(state_total) : 0.0},
+      {"state_predictions", state_total},
+      {"potential_spearman_median", median(rho)},
+      {"potential_spearman_min", rho.empty() ? 0.0 : *std::min_element(rho.begin(), rho.end())},
+      {"potential_spearman_per_task", per_task},
+      {"task_videos", rho.size()},
+      {"misordered_stage_advances", advanced},
+      {"misordered_videos", misordered}};
+  std::printf("%s\n", result.dump().c_str());
+  return 0;
+}
+
+}  // namespace
+}  // namespace victor::toyworld
+
+VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward", "measure a trained reward model on the validation split (JSON)",
+                                      "--data DIR --model MODEL.safetensors", victor::toyworld::run});

@@ -1,0 +1,95 @@
+// The learned VICtoR reward model of the toy world (issue 4): the Motion Progress Evaluator and the
+// object-state classifier trained on the dataset's motion-level videos, saved together in one safetensors
+// file, and composed into a RewardModel with the classifier as state estimator and the MPE as evaluator.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "dataset.hpp"
+#include "observation.hpp"
+#include "victor/encoders/hash_text_encoder.hpp"
+#include "victor/encoders/pixel_encoder.hpp"
+#include "victor/knowledge/schema_json.hpp"
+#include "victor/motion/checkpoint.hpp"
+#include "victor/motion/evaluator.hpp"
+#include "victor/motion/mpe_model.hpp"
+#include "victor/motion/trainer.hpp"
+#include "victor/reward/reward_model.hpp"
+#include "victor/stage/classifier_states.hpp"
+
+namespace victor::toyworld {
+
+using LearnedMpe = MotionProgressModel<PixelEncoder<float>>;
+using LearnedEvaluator = MotionProgressEvaluator<LearnedMpe, HashTextEncoder>;
+using LearnedVictor = RewardModel<ClassifierStates<>, ExactMatch, LearnedEvaluator, Hierarchical>;
+
+// Architecture and training defaults, sized to train on 2 cores in minutes.
+struct LearnedRewardSettings {
+  PixelEncoderConfig encoder{.input = 32, .hidden = {256}, .dim = 128};
+  MpeHeadConfig heads{.hidden = {128}};
+  HashTextEncoder text{};
+  MpeTrainConfig mpe{.steps = 3000, .motion_videos = 32, .arbitrary_videos = 8, .adam = {.lr = 1e-3}};
+  StateClassifierConfig states{};
+  StateTrainConfig state_train{.steps = 1500, .batch = 64, .adam = {.lr = 1e-3}};
+};
+
+// One dataset episode as a TrainingVideo: views into the reader's mapping, states and boxes in the schema's indices.
+inline TrainingVideo episode_video(const DatasetReader& data, std::size_t e, const SchemaMap& map) {
+  const EpisodeInfo& info = data.episode(e);
+  TrainingVideo v;
+  v.motion = info.kind == EpisodeKind::motion ? map.motion(Motion(info.motion)) : arbitrary_motion;
+  for (std::size_t i = 0; i < info.frame_count; ++i) {
+    const FrameLabel l = data.label(e, i);
+    v.frames.push_back(data.frame(e, i));
+    v.states.push_back(map.states(l.states));
+    v.boxes.push_back(map.boxes(l.boxes));
+  }
+  return v;
+}
+
+inline std::vector<TrainingVideo> episode_videos(const DatasetReader& data, EpisodeKind kind, const SchemaMap& map) {
+  std::vector<TrainingVideo> out;
+  for (std::size_t e : data.episodes_of(kind)) out.push_back(episode_video(data, e, map));
+  return out;
+}
+
+struct LearnedReward {
+  HashTextEncoder text;
+  LearnedMpe mpe;
+  StateClassifier<float> states;
+
+  LearnedVictor reward_model() const {
+    return LearnedVictor(ClassifierStates<>(states), ExactMatch{}, LearnedEvaluator(mpe, text));
+  }
+
+  // One file: "mpe.*" and "state.*" tensors, the architecture and the text encoder in the metadata,
+  // and optionally the MPE trainer's state for resuming.
+  template <class Trainer = MpeTrainer<LearnedMpe>>
+  void save(const std::filesystem::path& path, const Trainer* trainer = nullptr) {
+    safetensors::Writer w;
+    w.metadata("format", "victor-learned-reward");
+    w.metadata("text_encoder", to_json(text).dump());
+    write_pixel_mpe(w, mpe, "mpe.");
+    write_state_classifier(w, states, "state.");
+    if (trainer) trainer->save_state(w, "mpe.");
+    w.save(path);
+  }
+
+  static LearnedReward load(const std::filesystem::path& path, const Schema& schema) {
+    const auto f = safetensors::open(path);
+    const auto fmt = f.metadata().find("format");
+    if (fmt == f.metadata().end() || fmt->second != "victor-learned-reward")
+      throw format_error("checkpoint '" + path.string() + "': not a victor learned reward model (metadata 'format')");
+    HashTextEncoder text = hash_text_encoder(f, "text_encoder");
+    LearnedMpe mpe = read_pixel_mpe(f, "mpe.");
+    if (mpe.text_dim() != text.dim())
+      throw format_error("checkpoint '" + path.string() + "': heads of width " + std::to_string(mpe.text_dim()) +
+                         " but a text encoder of width " + std::to_string(text.dim()));
+    StateClassifier<float> states = read_state_classifier(f, "state.", schema, text);
+    return {text, std::move(mpe), std::move(states)};
+  }
+};
+
+}  // namespace victor::toyworld

@@ -1,0 +1,65 @@
+// victor-toyworld train-reward: trains the Motion Progress Evaluator (§4.3) and the object-state classifier
+// (§4.2) on the dataset's motion-level and arbitrary-movement training videos, and saves both in one file.
+#include <chrono>
+#include <cstdio>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "learned_reward.hpp"
+
+namespace victor::toyworld {
+namespace {
+
+int run(const std::vector<std::string>& argv) {
+  const cli::Args args(argv, {"--data", "--out", "--steps", "--state-steps", "--seed", "--resume"},
+                       {"--no-tcn", "--no-mcn", "--no-lfcn"});
+  const std::filesystem::path data_dir = args.required("--data"), out = args.required("--out");
+  LearnedRewardSettings s;
+  s.mpe.steps = args.number<long>("--steps", s.mpe.steps, 1, 10'000'000);
+  s.state_train.steps = args.number<long>("--state-steps", s.state_train.steps, 0, 10'000'000);
+  s.mpe.seed = s.state_train.seed = args.number<std::uint64_t>("--seed", 0, 0, ~std::uint64_t(0));
+  s.mpe.weights = {.tcn = args.flag("--no-tcn") ? 0.0 : 1.0, .mcn = args.flag("--no-mcn") ? 0.0 : 1.0,
+                   .lfcn = args.flag("--no-lfcn") ? 0.0 : 1.0};
+
+  const auto schema = schemas::paper_sim();
+  const SchemaMap map(*schema);
+  const DatasetReader train(data_dir, Split::train);
+  const auto motion = episode_videos(train, EpisodeKind::motion, map);
+  const auto arbitrary = episode_videos(train, EpisodeKind::arbitrary, map);
+  if (motion.empty()) throw format_error("dataset '" + data_dir.string() + "': no motion videos in the train split");
+  const auto start = std::chrono::steady_clock::now();
+
+  const auto resume = args.get("--resume");
+  nn::Rng rng(s.mpe.seed * 7919 + 1);
+  LearnedReward model = resume ? LearnedReward::load(*resume, *schema)
+                               : LearnedReward{s.text, LearnedMpe(PixelEncoder<float>(s.encoder, rng), s.text.dim(), s.heads, rng),
+                                               StateClassifier<float>(*schema, s.text, s.states, rng)};
+  MpeTrainer<LearnedMpe> trainer(model.mpe, motion_text_table(*schema, model.text), s.mpe);
+  if (resume) {
+    trainer.load_state(safetensors::open(*resume), "mpe.");
+    std::fprintf(stderr, "resuming from step %ld of %ld\n", trainer.step_count(), s.mpe.steps);
+  }
+  trainer.train(motion, arbitrary, nn::ProgressBar(s.mpe.steps, "mpe"));
+  const double mpe_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  std::vector<TrainingVideo> all = motion;
+  all.insert(all.end(), arbitrary.begin(), arbitrary.end());
+  const auto samples = state_samples(all);
+  if (!resume) train_state_classifier(model.states, std::span<const StateSample>(samples), s.state_train,
+                                                    nn::ProgressBar(s.state_train.steps, "states"));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  model.save(out, &trainer);
+  std::printf("{\"out\": \"%s\", \"mpe_steps\": %ld, \"motion_videos\": %zu, \"arbitrary_videos\": %zu, "
+              "\"state_samples\": %zu, \"mpe_seconds\": %.1f, \"seconds\": %.1f}\n",
+              out.string().c_str(), trainer.step_count(), motion.size(), arbitrary.size(), samples.size(), mpe_seconds,
+              seconds);
+  return 0;
+}
+
+}  // namespace
+}  // namespace victor::toyworld
+
+VICTOR_TOYWORLD_COMMAND(train_reward, {"train-reward", "train the MPE and the object-state classifier on motion videos",
+                                       "--data DIR --out MODEL.safetensors [--steps N] [--state-steps N] [--seed S] "
+                                       "[--resume MODEL.safetensors] [--no-tcn] [--no-mcn] [--no-lfcn]",
+                                       victor::toyworld::run});
