@@ -8,7 +8,7 @@ target_compile_definitions(victor_test_main PUBLIC
   VICTOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VICTOR_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
   VICTOR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-target_include_directories(victor_test_main PUBLIC "${PROJECT_SOURCE_DIR}/examples")
+target_include_directories(victor_test_main PUBLIC "${PROJECT_SOURCE_DIR}/examples" "${CMAKE_CURRENT_SOURCE_DIR}")
 
 # The command-line tools the tests run, as VICTOR_TASK_CLI, VICTOR_TOYWORLD_CLI, VICTOR_CLIP_CLI.
 set(victor_cli_targets victor-task victor-toyworld victor-clip)

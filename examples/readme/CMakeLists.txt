@@ -1,0 +1,16 @@
+# The README's usage example, cut from README.md at configure time, built and run as a test,
+# so the README can never show code that does not compile or run.
+file(READ "${PROJECT_SOURCE_DIR}/README.md" readme)
+string(REGEX MATCH "```cpp\n(.*)\n```\n" _ "${readme}")
+string(REGEX REPLACE "\n```\n.*" "" example "${CMAKE_MATCH_1}")
+if(NOT example)
+  message(FATAL_ERROR "README.md has no ```cpp usage example")
+endif()
+file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp" CONTENT "${example}\n" @ONLY)
+add_executable(victor-readme-example "${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp")
+target_link_libraries(victor-readme-example PRIVATE victor::victor)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/README.md")
+if(VICTOR_BUILD_TESTS)
+  add_test(NAME "readme: usage example" COMMAND victor-readme-example)
+  set_tests_properties("readme: usage example" PROPERTIES PASS_REGULAR_EXPRESSION "stage 0 motion 1 potential 54.0")
+endif()
