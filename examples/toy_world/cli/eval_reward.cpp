@@ -82,6 +82,7 @@ int run(const std::vector<std::string>& argv) {
   // Motion head among the candidates of every stage template holding the frame's motion; confidence on arbitrary videos.
   const LearnedEvaluator& evaluator = model.evaluator();
   std::size_t motion_right = 0, motion_total = 0, rejected = 0, arbitrary_frames = 0;
+  std::vector<std::size_t> right_of(schema->motions.size()), total_of(schema->motions.size());
   for (const auto kind : {EpisodeKind::motion, EpisodeKind::arbitrary}) {
     for (std::size_t e : val.episodes_of(kind)) {
       const EpisodeObservations ep(val, e, map);
@@ -108,8 +109,11 @@ int run(const std::vector<std::string>& argv) {
           Matrix s;
           NegativeL2{}.pairwise(ws.m.row(Eigen::Index(i)), cache.stage_motions[0], s);
           s.row(0).maxCoeff(&best);
-          motion_right += st.motions[std::size_t(best)] == ep.video.motion;
+          const bool right = st.motions[std::size_t(best)] == ep.video.motion;
+          motion_right += right;
           ++motion_total;
+          right_of[std::size_t(ep.video.motion)] += right;
+          ++total_of[std::size_t(ep.video.motion)];
         }
       }
     }
@@ -154,9 +158,13 @@ int run(const std::vector<std::string>& argv) {
     ++misordered;
   }
 
+  nlohmann::json per_motion = nlohmann::json::object();
+  for (std::size_t m = 0; m < total_of.size(); ++m)
+    if (total_of[m]) per_motion[schema->motions[m]] = double(right_of[m]) / double(total_of[m]);
   const nlohmann::json result = {
       {"motion_accuracy", motion_total ? double(motion_right) / double(motion_total) : 0.0},
       {"motion_frames", motion_total},
+      {"motion_accuracy_per_motion", per_motion},
       {"arbitrary_rejection", arbitrary_frames ? double(rejected) / double(arbitrary_frames) : 0.0},
       {"state_accuracy", state_total ? double(state_right) / double(state_total) : 0.0},
       {"state_predictions", state_total},

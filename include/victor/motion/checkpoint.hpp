@@ -53,6 +53,14 @@ inline nlohmann::json metadata_json(const safetensors::File& f, const std::strin
   }
 }
 
+// Layer widths read from a file must be plausible before anything is allocated from them.
+inline void check_widths(const safetensors::File& f, const std::string& key, const std::vector<int>& widths) {
+  for (int w : widths)
+    if (w <= 0 || w > 1 << 16)
+      throw format_error("checkpoint '" + f.label() + "': metadata '" + key + "': layer width " + std::to_string(w) +
+                         " is outside [1, 65536]");
+}
+
 template <class Config, class Fn>
 Config config_from(const safetensors::File& f, const std::string& key, Fn&& fill) {
   const auto j = metadata_json(f, key);
@@ -126,8 +134,12 @@ inline MotionProgressModel<PixelEncoder<float>> read_pixel_mpe(const safetensors
   if (text_dim <= 0 || text_dim > 1 << 16)
     throw format_error("checkpoint '" + f.label() + "': metadata '" + prefix + "text_dim' is \"" + it->second +
                        "\", expected a positive width");
-  if (enc.input <= 0 || enc.input > 1024 || enc.dim <= 0 || enc.dim > 1 << 16)
-    throw format_error("checkpoint '" + f.label() + "': metadata '" + prefix + "encoder' has an implausible size");
+  if (enc.input <= 0 || enc.input > 1024)
+    throw format_error("checkpoint '" + f.label() + "': metadata '" + prefix + "encoder': input size " +
+                       std::to_string(enc.input) + " is outside [1, 1024]");
+  check_widths(f, prefix + "encoder", enc.hidden);
+  check_widths(f, prefix + "encoder", {enc.dim});
+  check_widths(f, prefix + "heads", heads.hidden);
   nn::Rng rng(0);
   MotionProgressModel<PixelEncoder<float>> model(PixelEncoder<float>(enc, rng), std::size_t(text_dim), heads, rng);
   nn::Parameters<float> params;
@@ -147,8 +159,12 @@ template <TextEncoder Text>
 StateClassifier<float> read_state_classifier(const safetensors::File& f, const std::string& prefix, const Schema& schema,
                                              const Text& text) {
   const auto cfg = state_classifier_config(f, prefix + "config");
-  if (cfg.crop <= 0 || cfg.crop > 512 || cfg.features <= 0 || cfg.features > 1 << 16)
-    throw format_error("checkpoint '" + f.label() + "': metadata '" + prefix + "config' has an implausible size");
+  if (cfg.crop <= 0 || cfg.crop > 512)
+    throw format_error("checkpoint '" + f.label() + "': metadata '" + prefix + "config': crop size " +
+                       std::to_string(cfg.crop) + " is outside [1, 512]");
+  check_widths(f, prefix + "config", cfg.encoder_hidden);
+  check_widths(f, prefix + "config", cfg.relevance_hidden);
+  check_widths(f, prefix + "config", {cfg.features});
   nn::Rng rng(0);
   StateClassifier<float> model(schema, text, cfg, rng);
   nn::Parameters<float> params;

@@ -30,6 +30,10 @@ struct MpeTrainConfig {
   nn::Adam adam{.lr = 1e-3};
   MpeLossWeights weights;
   std::uint64_t seed = 0;
+  // l^{≠b} of a motion video is another motion's description (§4.3); with this probability it is drawn among
+  // the motions of the same object (the candidates it competes with inside a stage), otherwise uniformly.
+  // Needs the motions' objects (MpeTrainer's `motion_object`); without them every draw is uniform.
+  double same_object_negatives = 0.5;
 };
 
 // Three distinct sorted frame indices of a video of n >= 3 frames.
@@ -51,12 +55,21 @@ class MpeTrainer {
   using T = typename Model::scalar_type;
 
   // text: motion_text_table(...) (one row per schema motion, l^n last).
-  MpeTrainer(Model& model, const Matrix& text, MpeTrainConfig config, S sim = {})
+  // motion_object: the object of every motion (Schema::motion_object), for same-object negatives; may be empty.
+  MpeTrainer(Model& model, const Matrix& text, MpeTrainConfig config, std::vector<ObjectId> motion_object = {}, S sim = {})
       : model_(&model), text_(text.template cast<T>()), config_(std::move(config)), sim_(std::move(sim)) {
     if (text_.rows() < 3) throw shape_error("MpeTrainer: the text table needs at least two motions and l^n");
     if (std::size_t(text_.cols()) != model.text_dim())
       throw shape_error("MpeTrainer: text embeddings have width " + std::to_string(text_.cols()) + ", the heads " +
                         std::to_string(model.text_dim()));
+    if (!motion_object.empty() && motion_object.size() + 1 != std::size_t(text_.rows()))
+      throw shape_error("MpeTrainer: " + std::to_string(motion_object.size()) + " motion objects for " +
+                        std::to_string(text_.rows() - 1) + " motions");
+    for (std::size_t a = 0; a < motion_object.size(); ++a) {
+      same_object_.emplace_back();
+      for (std::size_t b = 0; b < motion_object.size(); ++b)
+        if (b != a && motion_object[b] == motion_object[a]) same_object_.back().push_back(int(b));
+    }
     model.collect(params_);
     opt_ = config_.adam.make_state(params_);
   }
@@ -79,6 +92,11 @@ class MpeTrainer {
         throw shape_error("MpeTrainer: motion " + std::to_string(v.motion) + " is not in the text table");
       int negative = int(rng.index(std::uint64_t(is_motion ? motions - 1 : motions)));
       if (is_motion && negative >= v.motion) ++negative;  // another motion's description, l^{≠b}
+      if (is_motion && !same_object_.empty() && !same_object_[std::size_t(v.motion)].empty() &&
+          rng.uniform() < config_.same_object_negatives) {
+        const auto& near = same_object_[std::size_t(v.motion)];
+        negative = near[rng.index(near.size())];
+      }
       labels_.push_back({is_motion ? v.motion : none, negative, is_motion});
     };
     if (motion.empty()) throw shape_error("MpeTrainer: no motion videos to train on");
@@ -121,6 +139,7 @@ class MpeTrainer {
   nn::Mat<T> text_;
   MpeTrainConfig config_;
   S sim_;
+  std::vector<std::vector<int>> same_object_;  // per motion: the other motions of its object
   nn::Parameters<T> params_;
   nn::AdamState<T> opt_;
   // Batch scratch, reused every step.

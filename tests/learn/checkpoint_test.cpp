@@ -1,0 +1,119 @@
+// Checkpoints of the learned components: a round trip rebuilds the same model from the file alone; wrong names,
+// wrong shapes, bad metadata and truncated or garbage files give clear victor errors.
+#include <filesystem>
+#include <fstream>
+
+#include <catch2/catch.hpp>
+
+#include "synthetic_videos.hpp"
+#include "victor/motion/checkpoint.hpp"
+
+using namespace victor;
+
+namespace {
+
+using Model = MotionProgressModel<PixelEncoder<float>>;
+
+Model make_model(std::uint64_t seed, int hidden = 12) {
+  nn::Rng rng(seed);
+  return Model(PixelEncoder<float>({.input = 8, .hidden = {hidden}, .dim = 10}, rng), 6, {.hidden = {7}}, rng);
+}
+
+std::vector<std::uint8_t> model_bytes(Model& m, const std::string& prefix = "mpe.") {
+  safetensors::Writer w;
+  write_pixel_mpe(w, m, prefix);
+  return w.to_bytes();
+}
+
+}  // namespace
+
+TEST_CASE("an MPE checkpoint rebuilds the same model, architecture included", "[learn][checkpoint]") {
+  Model m = make_model(1);
+  const auto path = std::filesystem::temp_directory_path() / "victor_learn_checkpoint_test.safetensors";
+  {
+    safetensors::Writer w;
+    write_pixel_mpe(w, m, "mpe.");
+    w.save(path);
+  }
+  const Model back = read_pixel_mpe(safetensors::open(path), "mpe.");
+  std::filesystem::remove(path);
+  CHECK(back.encoder().config().input == 8);
+  CHECK(back.encoder().config().hidden == std::vector<int>{12});
+  CHECK(back.text_dim() == 6);
+  test::SyntheticVideos v(1, 1, 0);
+  nn::Mat<float> f1, m1, p1, f2, m2, p2;
+  Model::tape_type t1, t2;
+  m.forward(v.motion[0].frames, f1, m1, p1, t1);
+  back.forward(v.motion[0].frames, f2, m2, p2, t2);
+  CHECK(m1 == m2);
+  CHECK(p1 == p2);
+}
+
+TEST_CASE("bad MPE checkpoints give clear errors", "[learn][checkpoint]") {
+  Model m = make_model(1);
+  SECTION("wrong names") {
+    const auto f = safetensors::from_bytes(model_bytes(m, "other."), "renamed");
+    CHECK_THROWS_WITH(read_pixel_mpe(f, "mpe."), Catch::Contains("no metadata entry 'mpe.encoder'"));
+    safetensors::Writer w;
+    w.metadata("mpe.encoder", to_json(m.encoder().config()).dump());
+    w.metadata("mpe.heads", to_json(m.head_config()).dump());
+    w.metadata("mpe.text_dim", "6");
+    const auto g = safetensors::from_bytes(w.to_bytes(), "no tensors");
+    CHECK_THROWS_WITH(read_pixel_mpe(g, "mpe."), Catch::Contains("missing tensor 'mpe.encoder.0.weight'"));
+  }
+  SECTION("wrong shapes") {
+    Model wider = make_model(1, 13);
+    safetensors::Writer w;
+    nn::Parameters<float> params;
+    wider.collect(params);
+    nn::write_parameters(w, params, "mpe.");
+    w.metadata("mpe.encoder", to_json(m.encoder().config()).dump());  // claims 12 hidden units
+    w.metadata("mpe.heads", to_json(m.head_config()).dump());
+    w.metadata("mpe.text_dim", "6");
+    const auto f = safetensors::from_bytes(w.to_bytes(), "shapes");
+    CHECK_THROWS_WITH(read_pixel_mpe(f, "mpe."), Catch::Contains("mpe.encoder.0.weight") && Catch::Contains("[12, 192]"));
+  }
+  SECTION("bad metadata") {
+    for (auto [key, value] : {std::pair{"mpe.encoder", "{not json"}, {"mpe.encoder", "[1, 2]"},
+                              {"mpe.encoder", R"({"input": "big", "hidden": [], "dim": 3, "activation": "relu"})"},
+                              {"mpe.heads", R"({"hidden": [], "activation": "swish"})"}, {"mpe.text_dim", "-4"},
+                              {"mpe.encoder", R"({"input": 100000, "hidden": [], "dim": 3, "activation": "relu"})"}}) {
+      INFO(key << " = " << value);
+      safetensors::Writer w;
+      w.metadata("mpe.encoder", to_json(m.encoder().config()).dump());
+      w.metadata("mpe.heads", to_json(m.head_config()).dump());
+      w.metadata("mpe.text_dim", "6");
+      w.metadata(key, value);
+      const auto f = safetensors::from_bytes(w.to_bytes(), "metadata");
+      CHECK_THROWS_AS(read_pixel_mpe(f, "mpe."), format_error);
+    }
+  }
+  SECTION("truncated and garbage files") {
+    auto bytes = model_bytes(m);
+    for (std::size_t keep : {std::size_t(0), std::size_t(5), std::size_t(40), bytes.size() / 2, bytes.size() - 1}) {
+      INFO("kept " << keep << " bytes");
+      std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + std::ptrdiff_t(keep));
+      CHECK_THROWS_AS(read_pixel_mpe(safetensors::from_bytes(cut, "truncated"), "mpe."), error);
+    }
+    std::vector<std::uint8_t> garbage(4096);
+    nn::Rng rng(3);
+    for (auto& b : garbage) b = std::uint8_t(rng.index(256));
+    CHECK_THROWS_AS(read_pixel_mpe(safetensors::from_bytes(garbage, "garbage"), "mpe."), error);
+    CHECK_THROWS_AS(safetensors::open("/nonexistent/victor.safetensors"), io_error);
+  }
+}
+
+TEST_CASE("an optimiser state without its step is rejected", "[learn][checkpoint]") {
+  Model m = make_model(2);
+  nn::Parameters<float> params;
+  m.collect(params);
+  safetensors::Writer w;
+  nn::write_parameters(w, params);
+  const auto f = safetensors::from_bytes(w.to_bytes(), "no adam");
+  CHECK_THROWS_WITH(nn::read_adam_state(f, params), Catch::Contains("no optimiser state"));
+  safetensors::Writer w2;
+  nn::write_adam_state(w2, params, nn::Adam{}.make_state(params));
+  w2.metadata("adam.step", "seven");
+  CHECK_THROWS_WITH(nn::read_adam_state(safetensors::from_bytes(w2.to_bytes(), "bad step"), params),
+                    Catch::Contains("non-negative integer"));
+}
