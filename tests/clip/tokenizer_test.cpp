@@ -97,6 +97,10 @@ TEST_CASE("tokenize adds start and end, truncates keeping the end, pads with zer
   CHECK(cut.back() == t.end_id());
   CHECK(std::count(cut.begin(), cut.end(), 515) == 8);
   CHECK_THROWS_AS(t.tokenize("x", 1), victor::shape_error);
+  // Into a caller's buffer (a batch row): the same ids, and the unpadded length back.
+  std::vector<int> row(77, -1);
+  CHECK(t.tokenize_into("hello hello", row) == 4);
+  CHECK(row == ids);
 }
 
 TEST_CASE("cleaning: html.unescape twice, whitespace collapsed and stripped, Python lower-casing", "[tokenizer]") {

@@ -110,16 +110,15 @@ inline bool numeric_reference(std::uint64_t n, char32_t& out) {
 }
 
 // Python's pattern &(#[0-9]+;?|#[xX][0-9a-fA-F]+;?|[^\t\n\f <&#;]{1,32};?), replaced left to right.
-inline std::u32string unescape(std::u32string_view s) {
-  if (s.find(U'&') == std::u32string_view::npos) return std::u32string(s);
+// Writes into `out` (replacing its contents; it must not alias `s`).
+inline void unescape(std::u32string_view s, std::u32string& out) {
+  out.clear();
   auto digit = [](char32_t c, int base) -> int {
     if (c >= '0' && c <= '9') return int(c - '0');
     if (base == 16 && c >= 'a' && c <= 'f') return int(c - 'a' + 10);
     if (base == 16 && c >= 'A' && c <= 'F') return int(c - 'A' + 10);
     return -1;
   };
-  std::u32string out;
-  out.reserve(s.size());
   std::size_t i = 0;
   while (i < s.size()) {
     if (s[i] != U'&') {
@@ -172,6 +171,11 @@ inline std::u32string unescape(std::u32string_view s) {
     if (!replaced) out.append(s.substr(i, end - i));
     i = end;
   }
+}
+
+inline std::u32string unescape(std::u32string_view s) {
+  std::u32string out;
+  unescape(s, out);
   return out;
 }
 

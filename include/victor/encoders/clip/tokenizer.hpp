@@ -47,13 +47,24 @@ class Tokenizer {
   int start_id() const { return vocab_.start_id(); }
   int end_id() const { return vocab_.end_id(); }
 
+  // Buffers of one tokenisation; the thread_local one behind the public calls keeps steady-state tokenising of
+  // already-seen words allocation-free.
+  struct Workspace {
+    std::u32string decoded, unescaped, cleaned;
+    std::vector<std::u32string_view> pieces;
+    std::string bytes;
+    std::vector<int> word, ids;
+  };
+
   // The reference's text clean-up: html.unescape twice, strip, collapse whitespace runs to one space, strip,
-  // str.lower(). Throws parse_error on invalid UTF-8.
-  static std::u32string clean(std::string_view text) {
-    const std::u32string unescaped = html::unescape(html::unescape(unicode::decode_utf8(text)));
-    std::u32string collapsed;
-    collapsed.reserve(unescaped.size());
-    for (char32_t c : unescaped) {
+  // str.lower(). Throws parse_error on invalid UTF-8. The result is in w.cleaned.
+  static void clean(std::string_view text, Workspace& w) {
+    unicode::decode_utf8(text, w.decoded);
+    html::unescape(w.decoded, w.unescaped);
+    html::unescape(w.unescaped, w.decoded);
+    std::u32string& collapsed = w.unescaped;
+    collapsed.clear();
+    for (char32_t c : w.decoded) {
       if (!unicode::is_space(c)) {
         collapsed.push_back(c);
       } else if (!collapsed.empty() && collapsed.back() != U' ') {
@@ -61,15 +72,20 @@ class Tokenizer {
       }
     }
     if (!collapsed.empty() && collapsed.back() == U' ') collapsed.pop_back();
-    return unicode::python_lower(collapsed);
+    unicode::python_lower(collapsed, w.cleaned);
+  }
+  static std::u32string clean(std::string_view text) {
+    Workspace w;
+    clean(text, w);
+    return w.cleaned;
   }
 
   // The reference pattern <\|startoftext\|>|<\|endoftext\|>|'s|'t|'re|'ve|'m|'ll|'d|[\p{L}]+|[\p{N}]|
   // [^\s\p{L}\p{N}]+ (IGNORECASE), matched leftmost-first over cleaned text: the pieces BPE sees.
-  static std::vector<std::u32string_view> pretokenize(std::u32string_view text) {
+  static void pretokenize(std::u32string_view text, std::vector<std::u32string_view>& out) {
     static constexpr std::u32string_view literals[] = {U"<|startoftext|>", U"<|endoftext|>", U"'s", U"'t", U"'re",
                                                        U"'ve", U"'m", U"'ll", U"'d"};
-    std::vector<std::u32string_view> out;
+    out.clear();
     std::size_t i = 0;
     while (i < text.size()) {
       std::size_t len = 0;
@@ -97,38 +113,54 @@ class Tokenizer {
       out.push_back(text.substr(i, len));
       i += len;
     }
+  }
+  static std::vector<std::u32string_view> pretokenize(std::u32string_view text) {
+    std::vector<std::u32string_view> out;
+    pretokenize(text, out);
     return out;
   }
 
-  // Token ids of `text`, without start and end tokens.
-  std::vector<int> encode(std::string_view text) const {
-    const std::u32string cleaned = clean(text);
-    std::vector<int> ids;
-    std::string bytes;
-    for (std::u32string_view piece : pretokenize(cleaned)) {
+  // Token ids of `text`, without start and end tokens, into w.ids.
+  void encode(std::string_view text, Workspace& w) const {
+    clean(text, w);
+    pretokenize(w.cleaned, w.pieces);
+    w.ids.clear();
+    for (std::u32string_view piece : w.pieces) {
       if (piece == U"<|startoftext|>" || piece == U"<|endoftext|>") {  // the reference's pre-filled BPE cache
-        ids.push_back(piece == U"<|startoftext|>" ? start_id() : end_id());
+        w.ids.push_back(piece == U"<|startoftext|>" ? start_id() : end_id());
         continue;
       }
-      bytes.clear();
-      for (char32_t c : piece) unicode::append_utf8(bytes, c);
-      bpe_cached(bytes, ids);
+      w.bytes.clear();
+      for (char32_t c : piece) unicode::append_utf8(w.bytes, c);
+      bpe_cached(w);
     }
-    return ids;
+  }
+  std::vector<int> encode(std::string_view text) const {
+    thread_local Workspace w;
+    encode(text, w);
+    return w.ids;
   }
 
-  // clip.tokenize(text, context, truncate=True): start, ids, end; too long keeps the first context-1 and puts
-  // the end token last; padded with zeros to `context` unless Padding::none.
+  // clip.tokenize(text, context = out.size(), truncate=True) into `out`: start, ids, end, zeros. Too long keeps
+  // the first context-2 ids and puts the end token last. Returns the length without padding.
+  std::size_t tokenize_into(std::string_view text, std::span<int> out) const {
+    if (out.size() < 2) throw shape_error("tokenize: context " + std::to_string(out.size()) + " cannot hold start and end");
+    thread_local Workspace w;
+    encode(text, w);
+    const std::size_t body = std::min(w.ids.size(), out.size() - 2);
+    out[0] = start_id();
+    std::copy_n(w.ids.begin(), body, out.begin() + 1);
+    out[body + 1] = end_id();
+    std::fill(out.begin() + std::ptrdiff_t(body + 2), out.end(), 0);
+    return body + 2;
+  }
+
+  // tokenize_into as a vector of `context` ids, or without the padding.
   std::vector<int> tokenize(std::string_view text, std::size_t context = default_context,
                             Padding padding = Padding::to_context) const {
-    if (context < 2) throw shape_error("tokenize: context " + std::to_string(context) + " cannot hold start and end");
-    std::vector<int> ids;
-    ids.reserve(context);
-    ids.push_back(start_id());
-    const std::vector<int> body = encode(text);
-    ids.insert(ids.end(), body.begin(), body.begin() + std::ptrdiff_t(std::min(body.size(), context - 2)));
-    ids.push_back(end_id());
-    if (padding == Padding::to_context) ids.resize(context, 0);
+    std::vector<int> ids(context);
+    const std::size_t n = tokenize_into(text, ids);
+    if (padding == Padding::none) ids.resize(n);
     return ids;
   }
 
@@ -170,12 +202,13 @@ class Tokenizer {
     return true;
   }
 
-  // Byte-level BPE of one piece: repeatedly merge every occurrence, left to right, of the adjacent pair with
-  // the lowest merge rank.
-  void bpe(std::string_view bytes, std::vector<int>& out) const {
-    std::vector<int> word(bytes.size());
-    for (std::size_t i = 0; i < bytes.size(); ++i)
-      word[i] = vocab_.byte_id(std::uint8_t(bytes[i]), i + 1 == bytes.size());
+  // Byte-level BPE of w.bytes, appended to w.ids: repeatedly merge every occurrence, left to right, of the
+  // adjacent pair with the lowest merge rank.
+  void bpe(Workspace& w) const {
+    std::vector<int>& word = w.word;
+    word.resize(w.bytes.size());
+    for (std::size_t i = 0; i < w.bytes.size(); ++i)
+      word[i] = vocab_.byte_id(std::uint8_t(w.bytes[i]), i + 1 == w.bytes.size());
     while (word.size() > 1) {
       const BpeVocabulary::Merge* best = nullptr;
       int first = 0, second = 0;
@@ -184,34 +217,34 @@ class Tokenizer {
         if (m && (!best || m->rank < best->rank)) best = m, first = word[i], second = word[i + 1];
       }
       if (!best) break;
-      std::size_t w = 0;
-      for (std::size_t i = 0; i < word.size(); ++w) {
+      std::size_t n = 0;
+      for (std::size_t i = 0; i < word.size(); ++n) {
         if (i + 1 < word.size() && word[i] == first && word[i + 1] == second) {
-          word[w] = best->merged;
+          word[n] = best->merged;
           i += 2;
         } else {
-          word[w] = word[i++];
+          word[n] = word[i++];
         }
       }
-      word.resize(w);
+      word.resize(n);
     }
-    out.insert(out.end(), word.begin(), word.end());
+    w.ids.insert(w.ids.end(), word.begin(), word.end());
   }
 
   // Shared across threads; bounded, so a stream of distinct words cannot grow it without limit.
-  void bpe_cached(const std::string& bytes, std::vector<int>& out) const {
+  void bpe_cached(Workspace& w) const {
     {
       std::shared_lock lock(cache_.mutex);
-      if (const auto it = cache_.words.find(bytes); it != cache_.words.end()) {
-        out.insert(out.end(), it->second.begin(), it->second.end());
+      if (const auto it = cache_.words.find(w.bytes); it != cache_.words.end()) {
+        w.ids.insert(w.ids.end(), it->second.begin(), it->second.end());
         return;
       }
     }
-    const std::size_t before = out.size();
-    bpe(bytes, out);
+    const std::size_t before = w.ids.size();
+    bpe(w);
     std::unique_lock lock(cache_.mutex);
     if (cache_.words.size() >= Cache::capacity) cache_.words.clear();
-    cache_.words.emplace(bytes, std::vector<int>(out.begin() + std::ptrdiff_t(before), out.end()));
+    cache_.words.emplace(w.bytes, std::vector<int>(w.ids.begin() + std::ptrdiff_t(before), w.ids.end()));
   }
 
   // Python's bytes.decode("utf-8", errors="replace"): one U+FFFD per maximal invalid subsequence.

@@ -12,11 +12,10 @@
 
 namespace victor::clip::unicode {
 
-// Decodes UTF-8, rejecting what Python's bytes.decode("utf-8") rejects (overlong forms, surrogates, values past
-// U+10FFFF, truncated sequences), with the byte offset of the first bad byte.
-inline std::u32string decode_utf8(std::string_view s) {
-  std::u32string out;
-  out.reserve(s.size());
+// Decodes UTF-8 into `out` (replacing its contents), rejecting what Python's bytes.decode("utf-8") rejects
+// (overlong forms, surrogates, values past U+10FFFF, truncated sequences), with the offset of the first bad byte.
+inline void decode_utf8(std::string_view s, std::u32string& out) {
+  out.clear();
   const auto* p = reinterpret_cast<const utf8proc_uint8_t*>(s.data());
   std::size_t i = 0;
   while (i < s.size()) {
@@ -28,6 +27,11 @@ inline std::u32string decode_utf8(std::string_view s) {
     out.push_back(char32_t(cp));
     i += std::size_t(n);
   }
+}
+
+inline std::u32string decode_utf8(std::string_view s) {
+  std::u32string out;
+  decode_utf8(s, out);
   return out;
 }
 
@@ -99,9 +103,8 @@ inline bool is_case_ignorable(char32_t c) {
 // Python's str.lower(): the simple lower-case mapping (utf8proc) plus the two places where Python differs
 // from it: U+0130 lower-cases to "i" + U+0307 (SpecialCasing), and U+03A3 becomes final sigma U+03C2 when a
 // cased letter precedes it and none follows (ignoring case-ignorable characters on both sides).
-inline std::u32string python_lower(std::u32string_view s) {
-  std::u32string out;
-  out.reserve(s.size());
+inline void python_lower(std::u32string_view s, std::u32string& out) {
+  out.clear();
   for (std::size_t i = 0; i < s.size(); ++i) {
     const char32_t c = s[i];
     if (c == U'\u0130') {
@@ -120,6 +123,11 @@ inline std::u32string python_lower(std::u32string_view s) {
       out.push_back(char32_t(utf8proc_tolower(utf8proc_int32_t(c))));
     }
   }
+}
+
+inline std::u32string python_lower(std::u32string_view s) {
+  std::u32string out;
+  python_lower(s, out);
   return out;
 }
 
