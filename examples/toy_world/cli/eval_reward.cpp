@@ -121,6 +121,7 @@ int run(const std::vector<std::string>& argv) {
 
   // Object states of every validation frame whose object has a box.
   std::size_t state_right = 0, state_total = 0;
+  std::vector<std::size_t> state_right_of(schema->objects.size()), state_total_of(schema->objects.size());
   auto states_ws = model.state_estimator().make_workspace(*schema, 64);
   for (std::size_t e = 0; e < val.episode_count(); ++e) {
     const EpisodeObservations ep(val, e, map);
@@ -128,8 +129,11 @@ int run(const std::vector<std::string>& argv) {
     model.state_estimator().estimate(ep.obs, out, states_ws);
     for (std::size_t i = 0; i < out.size(); ++i)
       for (std::size_t c = 0; c < out[i].size(); ++c) {
-        state_right += out[i][c] == ep.video.states[i][c];
+        const bool right = out[i][c] == ep.video.states[i][c];
+        state_right += right;
         ++state_total;
+        state_right_of[c] += right;
+        ++state_total_of[c];
       }
   }
 
@@ -161,6 +165,9 @@ int run(const std::vector<std::string>& argv) {
   nlohmann::json per_motion = nlohmann::json::object();
   for (std::size_t m = 0; m < total_of.size(); ++m)
     if (total_of[m]) per_motion[schema->motions[m]] = double(right_of[m]) / double(total_of[m]);
+  nlohmann::json per_object = nlohmann::json::object();
+  for (std::size_t c = 0; c < state_total_of.size(); ++c)
+    if (state_total_of[c]) per_object[schema->objects[c].name] = double(state_right_of[c]) / double(state_total_of[c]);
   const nlohmann::json result = {
       {"motion_accuracy", motion_total ? double(motion_right) / double(motion_total) : 0.0},
       {"motion_frames", motion_total},
@@ -168,6 +175,7 @@ int run(const std::vector<std::string>& argv) {
       {"arbitrary_rejection", arbitrary_frames ? double(rejected) / double(arbitrary_frames) : 0.0},
       {"state_accuracy", state_total ? double(state_right) / double(state_total) : 0.0},
       {"state_predictions", state_total},
+      {"state_accuracy_per_object", per_object},
       {"potential_spearman_median", median(rho)},
       {"potential_spearman_min", rho.empty() ? 0.0 : *std::min_element(rho.begin(), rho.end())},
       {"potential_spearman_per_task", per_task},
