@@ -93,7 +93,8 @@ inline float fitting_scale(const std::string& text, float scale, float width) {
 
 // Draws one chart into the rectangle [x0, x0+w) × [y0, y0+h) of the canvas.
 inline void draw_chart(Canvas& cv, float x0, float y0, float w, float h, const Chart& chart) {
-  constexpr float tick_scale = 2, label_scale = 2, title_scale = 2.5f, legend_scale = 2;
+  constexpr float tick_scale = 2, label_scale = 2, title_scale = 2.5f;
+  const float legend_scale = chart.series.size() > 4 ? 1.5f : 2.f;  // long legends cover less of the data
   detail::Range xr, yr;
   for (const auto& s : chart.series)
     for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
@@ -153,7 +154,7 @@ inline void draw_chart(Canvas& cv, float x0, float y0, float w, float h, const C
 
   // Titles.
   if (!chart.title.empty())
-    cv.text((left + right) / 2, y0 + 12, chart.title, fitting_scale(chart.title, title_scale, w - 8), black, Align::centre);
+    cv.text(x0 + w / 2, y0 + 12, chart.title, fitting_scale(chart.title, title_scale, w - 8), black, Align::centre);
   cv.text((left + right) / 2, y0 + h - 12 - Canvas::text_height(label_scale), chart.x_label, label_scale, black,
           Align::centre);
   cv.text_vertical(x0 + 12, (top + bottom) / 2, chart.y_label, label_scale, black);
@@ -163,7 +164,7 @@ inline void draw_chart(Canvas& cv, float x0, float y0, float w, float h, const C
   for (const auto& s : chart.series)
     if (!s.label.empty()) shown.push_back(&s);
   if (!chart.legend || shown.empty()) return;
-  const float row = Canvas::text_height(legend_scale) + 8, swatch = 26;
+  const float row = Canvas::text_height(legend_scale) + 6, swatch = 26;
   float lw = 0;
   for (const auto* s : shown) lw = std::max(lw, Canvas::text_width(s->label, legend_scale));
   lw += swatch + 24;

@@ -1,6 +1,7 @@
 // Proximal Policy Optimisation (Schulman et al. 2017) for discrete actions over a batch of
 // environments: rollouts, GAE, the clipped surrogate with an entropy bonus and a value loss,
-// minibatch epochs with Adam; Table 12's settings by default (lr 3e-3, gamma 0.99, reward normalisation).
+// minibatch epochs with Adam; Table 12's settings by default (lr 3e-3, gamma 0.99, reward normalisation
+// as VecNormalize does it, through victor::RewardNormalization).
 #pragma once
 
 #include <algorithm>
@@ -12,7 +13,7 @@
 #include <vector>
 
 #include "actor_critic.hpp"
-#include "return_normaliser.hpp"
+#include "victor/reward/normalization.hpp"
 
 namespace victor::rl {
 
@@ -68,7 +69,9 @@ class Ppo {
   template <VecEnv E>
   void train(E& env, long total_steps, const std::function<void(const PpoProgress&)>& report = {}) {
     const int n = static_cast<int>(env.size()), T = config_.steps_per_env, d = env.obs_dim();
-    ReturnNormaliser normaliser(static_cast<std::size_t>(n), config_.gamma);
+    const RewardNormalization normalisation{.gamma = static_cast<float>(config_.gamma)};
+    auto normaliser = normalisation.make_state(static_cast<std::size_t>(n));
+    std::vector<StepInfo> infos(static_cast<std::size_t>(n));
     Mat<float> obs;
     env.reset(obs);
     Rollout ro;
@@ -112,7 +115,7 @@ class Ppo {
             episode_return[k] = 0;
           }
         }
-        if (config_.normalise_rewards) normaliser.normalise(step.reward, done);
+        if (config_.normalise_rewards) normalise(normalisation, normaliser, infos, step.reward, done);
         bootstrap_truncated(step, tape);
         for (int i = 0; i < n; ++i) {
           ro.rewards(t * n + i) = step.reward[static_cast<std::size_t>(i)];
@@ -173,6 +176,17 @@ class Ppo {
     std::vector<int> actions;
     Eigen::VectorXf log_probs, values, rewards, dones, advantages, returns;
   };
+
+  // VecNormalize's reward scaling through victor's RewardNormalization; returns restart at episode ends.
+  static void normalise(const RewardNormalization& rn, RewardNormalization::state_type& state, std::vector<StepInfo>& infos,
+                        std::vector<float>& rewards, const std::vector<std::uint8_t>& done) {
+    for (std::size_t i = 0; i < rewards.size(); ++i) infos[i].reward = rewards[i];
+    rn.apply({}, infos, state);
+    for (std::size_t i = 0; i < rewards.size(); ++i) {
+      rewards[i] = infos[i].reward;
+      if (done[i]) rn.reset(state, i);
+    }
+  }
 
   // A time-limit end is not a real end: add gamma·V(final observation), as SB3 does.
   void bootstrap_truncated(VecStep& step, ActorCritic::Tape& tape) {

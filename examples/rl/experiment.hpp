@@ -1,0 +1,142 @@
+// The policy-learning experiment of §5.2–5.3: PPO on every (task, reward, seed) with each task's
+// Table 8 budget, runs spread over all cores; success rates, learning curves and the tables.
+#pragma once
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "rewards/zoo.hpp"
+#include "task_env.hpp"
+
+namespace victor::rl {
+
+// Table 8's "Max Training Step" of each task, in toyworld::task_names order.
+inline long table8_budget(int task) {
+  static constexpr long budget[tw::task_count] = {30000,  100000, 300000, 50000,  50000, 200000,
+                                                  200000, 400000, 400000, 400000, 500000};
+  tw::task(task);  // validates the index
+  return budget[task];
+}
+
+struct ExperimentSettings {
+  double steps_scale = 1.0;
+  std::size_t envs = 16;
+  int eval_episodes = 100;
+  PpoConfig ppo;
+  int threads = 2;
+};
+
+struct RunResult {
+  int task = 0;
+  std::string reward;
+  int seed = 0;
+  double success = 0;                   // evaluation success rate
+  std::vector<long> curve_steps;        // after each PPO update
+  std::vector<double> curve_success;    // success rate of the training episodes of that update
+  long steps = 0;
+  double seconds = 0;
+};
+
+// One PPO run: train on the task with the reward, then evaluate the sampled policy on
+// `eval_episodes` fresh episodes (success judged by the task's own predicate).
+inline RunResult run_policy_learning(int task, const std::string& reward, int seed, const RewardZoo& zoo,
+                                     const ExperimentSettings& s,
+                                     const std::function<void(const PpoProgress&, long budget)>& on_update = {}) {
+  const auto start = std::chrono::steady_clock::now();
+  RunResult r{task, reward, seed};
+  TaskEnvConfig env_config{.task = task, .envs = s.envs, .frame_size = zoo.frame_size(),
+                           .seed = std::uint64_t(seed) * 1000003 + std::uint64_t(task)};
+  TaskEnv env(env_config, zoo.make(reward, task));
+  Ppo ppo(s.ppo, env.obs_dim(), env.actions(), std::uint64_t(seed) * 7777 + 1);
+  const long budget = std::max<long>(long(s.ppo.steps_per_env) * long(s.envs),
+                                     std::lround(double(table8_budget(task)) * s.steps_scale));
+  ppo.train(env, budget, [&](const PpoProgress& p) {
+    r.curve_steps.push_back(p.env_steps);
+    r.curve_success.push_back(p.success_rate);
+    if (on_update) on_update(p, budget);
+  });
+  r.steps = r.curve_steps.empty() ? 0 : r.curve_steps.back();
+  TaskEnvConfig eval_config = env_config;
+  eval_config.envs = std::size_t(s.eval_episodes);
+  eval_config.seed = env_config.seed + 0x5EED;
+  TaskEnv eval(eval_config, std::make_shared<SparseReward>());
+  r.success = ppo.evaluate(eval, false);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+struct Summary {
+  double mean = 0, std = 0;
+  std::vector<double> per_seed;
+};
+
+inline Summary summarise(const std::vector<double>& xs) {
+  Summary s{0, 0, xs};
+  for (double x : xs) s.mean += x / double(xs.size());
+  for (double x : xs) s.std += (x - s.mean) * (x - s.mean) / double(xs.size());
+  s.std = std::sqrt(s.std);
+  return s;
+}
+
+// Runs every (task, reward, seed) on `threads` threads, printing a line per finished run.
+inline std::vector<RunResult> run_experiment(const std::vector<int>& tasks, const std::vector<std::string>& rewards,
+                                             int seeds, const RewardZoo& zoo, const ExperimentSettings& s,
+                                             std::FILE* log) {
+  struct Job {
+    int task, seed;
+    std::string reward;
+    double cost;
+  };
+  std::vector<Job> jobs;
+  for (int t : tasks)
+    for (const auto& r : rewards)
+      for (int k = 0; k < seeds; ++k) jobs.push_back({t, k, r, double(table8_budget(t))});
+  // Longest first keeps both cores busy until the end.
+  std::stable_sort(jobs.begin(), jobs.end(), [](const Job& a, const Job& b) { return a.cost > b.cost; });
+  double total_cost = 0;
+  for (const auto& j : jobs) total_cost += j.cost;
+  std::vector<RunResult> results(jobs.size());
+  std::mutex mutex;
+  std::size_t done = 0;
+  double done_cost = 0;
+  const auto start = std::chrono::steady_clock::now();
+  RewardZoo::run_parallel(jobs.size(), s.threads, [&](std::size_t i) {
+    const Job& j = jobs[i];
+    results[i] = run_policy_learning(j.task, j.reward, j.seed, zoo, s);
+    const std::lock_guard lock(mutex);
+    ++done;
+    done_cost += j.cost;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double eta = elapsed * (total_cost - done_cost) / done_cost;
+    if (log)
+      std::fprintf(log, "[%zu/%zu] %-22s seed %d  %s: success %.2f  (%ld steps, %.0f s, %.0f steps/s)  elapsed %.0f s, ETA %.0f s\n",
+                   done, jobs.size(), j.reward.c_str(), j.seed, std::string(tw::task_names[std::size_t(j.task)]).c_str(),
+                   results[i].success, results[i].steps, results[i].seconds, double(results[i].steps) / results[i].seconds,
+                   elapsed, eta),
+          std::fflush(log);
+  });
+  return results;
+}
+
+// results[task][reward] over seeds.
+inline std::map<int, std::map<std::string, Summary>> summarise(const std::vector<RunResult>& runs) {
+  std::map<int, std::map<std::string, std::vector<std::pair<int, double>>>> by;
+  for (const auto& r : runs) by[r.task][r.reward].push_back({r.seed, r.success});
+  std::map<int, std::map<std::string, Summary>> out;
+  for (auto& [t, rewards] : by)
+    for (auto& [name, xs] : rewards) {
+      std::sort(xs.begin(), xs.end());
+      std::vector<double> v;
+      for (const auto& x : xs) v.push_back(x.second);
+      out[t][name] = summarise(v);
+    }
+  return out;
+}
+
+}  // namespace victor::rl

@@ -1,0 +1,229 @@
+// What `experiment` writes: results.json, the success-rate tables in the layout of the paper's
+// Tables 1–3 (markdown), learning curves, and the potential-curve figures (Figure 4, Appendix B.1's
+// misordered action, correct versus incorrect videos).
+#pragma once
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "experiment.hpp"
+#include "plot/line_chart.hpp"
+
+namespace victor::rl {
+
+using Results = std::map<int, std::map<std::string, Summary>>;
+
+inline void write_results_json(const std::filesystem::path& path, const Results& results) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const auto& [task, rewards] : results) {
+    auto& t = j[std::string(tw::task_names[std::size_t(task)])];
+    for (const auto& [name, s] : rewards) t[name] = {{"mean", s.mean}, {"std", s.std}, {"per_seed", s.per_seed}};
+  }
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) throw io_error("cannot write '" + path.string() + "'");
+}
+
+namespace detail {
+
+inline std::string percent(const Results& r, int task, const std::string& reward) {
+  const auto t = r.find(task);
+  if (t == r.end()) return "–";
+  const auto s = t->second.find(reward);
+  if (s == t->second.end()) return "–";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.1f%% ± %.1f", 100 * s->second.mean, 100 * s->second.std);
+  return buf;
+}
+
+// A table with the given tasks as columns and rewards as rows, omitting what was not run.
+inline void table(std::string& md, const Results& r, const std::string& caption, const std::vector<int>& tasks,
+                  const std::vector<std::pair<std::string, std::string>>& rows, const std::vector<std::string>& header_rows) {
+  std::vector<int> cols;
+  for (int t : tasks)
+    if (r.count(t)) cols.push_back(t);
+  if (cols.empty()) return;
+  md += "### " + caption + "\n\n";
+  for (std::size_t h = 0; h < header_rows.size(); ++h) {
+    md += "| " + header_rows[h] + " |";
+    for (int t : cols) {
+      const auto& spec = tw::task(t);
+      std::size_t motions = 0;
+      for (const auto& st : spec.stages) motions += st.motions.size();
+      md += " " + (h == 0 ? std::string(tw::task_names[std::size_t(t)])
+                          : h == 1 ? std::to_string(spec.stages.size()) : std::to_string(motions)) + " |";
+    }
+    md += "\n";
+    if (h == 0) {
+      md += "|---|";
+      for (std::size_t c = 0; c < cols.size(); ++c) md += "---|";
+      md += "\n";
+    }
+  }
+  for (const auto& [reward, label] : rows) {
+    bool any = false;
+    for (int t : cols) any = any || r.at(t).count(reward);
+    if (!any) continue;
+    md += "| " + label + " |";
+    for (int t : cols) md += " " + percent(r, t, reward) + " |";
+    md += "\n";
+  }
+  md += "\n";
+}
+
+}  // namespace detail
+
+// Tables 1 (one stage, more motions), 2 (more stages), 3 (ablation) and every task × reward run.
+inline void write_tables_markdown(const std::filesystem::path& path, const Results& r, const std::string& command) {
+  std::string md = "# Success rates (mean ± std over seeds)\n\nProduced by: `" + command + "`\n\n";
+  const std::vector<std::pair<std::string, std::string>> t1 = {
+      {"sparse", "Sparse"}, {"liv", "LIV"}, {"lorel", "LOReL"}, {"victor-task", "VICtoR (task)"}, {"victor", "**VICtoR**"}};
+  const std::vector<std::pair<std::string, std::string>> t2 = {
+      {"sparse", "Sparse"}, {"stage", "Stage"}, {"liv", "LIV"}, {"lorel", "LOReL"}, {"victor", "**VICtoR**"}};
+  detail::table(md, r, "Table 1: one stage, different numbers of motions", {0, 1, 2}, t1, {"Task", "#stages", "#motions"});
+  detail::table(md, r, "Table 2: different numbers of stages and motions", {3, 4, 5, 6, 7, 8, 9}, t2,
+                {"Task", "#stages", "#motions"});
+  const int ablation = tw::task_index("open the box then pick the blue block");
+  if (r.count(ablation)) {
+    md += "### Table 3: ablation on \"open the box then pick the blue block\"\n\n| Stage | Motion | Progress | Success rate |\n|---|---|---|---|\n";
+    const std::vector<std::pair<std::string, std::string>> rows = {
+        {"sparse", "| - | - | - |"}, {"victor-stage", "| ✓ | - | - |"}, {"victor-stage-motion", "| ✓ | ✓ | - |"}, {"victor", "| ✓ | ✓ | ✓ |"}};
+    for (const auto& [reward, marks] : rows)
+      if (r.at(ablation).count(reward)) md += marks + " " + detail::percent(r, ablation, reward) + " |\n";
+    md += "\n";
+  }
+  std::vector<int> all;
+  for (int t = 0; t < tw::task_count; ++t) all.push_back(t);
+  std::vector<std::pair<std::string, std::string>> every;
+  for (const auto& n : reward_names()) every.push_back({n, n});
+  detail::table(md, r, "Every task and reward that was run", all, every, {"Task", "#stages", "#motions"});
+  std::ofstream out(path);
+  out << md;
+  if (!out) throw io_error("cannot write '" + path.string() + "'");
+}
+
+// Success rate of training episodes against environment steps, mean ± std over seeds (Appendix F);
+// one panel per task, smoothed over a few updates.
+inline void write_learning_curves(const std::filesystem::path& path, const std::vector<RunResult>& runs,
+                                  const std::vector<int>& tasks, const std::vector<std::string>& rewards) {
+  plot::Figure fig;
+  fig.title = "Learning curves (success rate of training episodes, mean +- std over seeds)";
+  fig.columns = std::min<int>(3, int(tasks.size()));
+  for (int t : tasks) {
+    plot::Chart c;
+    c.title = std::string(tw::task_names[std::size_t(t)]);
+    c.x_label = "environment steps";
+    c.y_label = "success rate";
+    c.y_min = 0, c.y_max = 1;
+    for (const auto& name : rewards) {
+      std::vector<const RunResult*> mine;
+      for (const auto& r : runs)
+        if (r.task == t && r.reward == name && !r.curve_steps.empty()) mine.push_back(&r);
+      if (mine.empty()) continue;
+      std::size_t n = mine[0]->curve_steps.size();
+      for (const auto* r : mine) n = std::min(n, r->curve_steps.size());
+      plot::Series s;
+      s.label = name;
+      s.dashed = name == "sparse";
+      const std::size_t window = std::max<std::size_t>(1, n / 25);
+      for (std::size_t k = 0; k < n; ++k) {
+        std::vector<double> at;
+        for (const auto* r : mine) {
+          double sum = 0;
+          std::size_t cnt = 0;
+          for (std::size_t w = k + 1 >= window ? k + 1 - window : 0; w <= k; ++w) sum += r->curve_success[w], ++cnt;
+          at.push_back(sum / double(cnt));
+        }
+        const Summary m = summarise(at);
+        s.x.push_back(double(mine[0]->curve_steps[k]));
+        s.y.push_back(m.mean);
+        s.std.push_back(m.std);
+      }
+      c.series.push_back(std::move(s));
+    }
+    fig.charts.push_back(std::move(c));
+  }
+  plot::write_figure_png(path.string(), fig);
+}
+
+// phi(o_t) of a reward function along a video of world snapshots, for one task.
+inline std::vector<double> potential_curve(RewardFunction& reward, const std::vector<tw::World>& frames, int task,
+                                           int frame_size) {
+  WorldObserver observer(frame_size);
+  Observation obs;
+  reward.begin(1);
+  observer.observe(frames.front(), tw::task_success(task, frames.front()), reward.needs_frames(), obs);
+  reward.reset(0, obs);
+  std::vector<double> curve;
+  float r = 0, phi = 0;
+  for (const tw::World& w : frames) {
+    observer.observe(w, tw::task_success(task, w), reward.needs_frames(), obs);
+    reward.step(std::span<const Observation>(&obs, 1), std::span<float>(&r, 1), std::span<float>(&phi, 1));
+    curve.push_back(phi);
+  }
+  return curve;
+}
+
+// A chart of every reward's potential along one video of `task`.
+inline plot::Chart potential_chart(const std::string& title, const std::vector<tw::World>& frames, int task,
+                                   const RewardZoo& zoo, const std::vector<std::string>& rewards) {
+  plot::Chart c;
+  c.title = title;
+  c.x_label = "frame";
+  c.y_label = "potential (scaled)";
+  for (const auto& name : rewards) {
+    if (name == "sparse") continue;
+    const auto reward = zoo.make(name, task);
+    plot::Series s;
+    s.label = name;
+    s.y = potential_curve(*reward, frames, task, zoo.frame_size());
+    for (std::size_t k = 0; k < s.y.size(); ++k) s.x.push_back(double(k));
+    c.series.push_back(std::move(s));
+  }
+  return c;
+}
+
+// Figure 4 (expert videos of four tasks of growing length), Appendix B.1 (a misordered "reach the blue
+// block" video under "open the light then open the drawer then reach the blue block"), and a correct
+// and an incorrect video of one instruction (Figure 5's comparison).
+inline void write_potential_figures(const std::filesystem::path& dir, const RewardZoo& zoo,
+                                    const std::vector<std::string>& rewards) {
+  const std::vector<int> fig4 = {tw::task_index("pick the blue block"),
+                                 tw::task_index("open the drawer then move the blue block to the drawer"),
+                                 tw::task_index("open the light then open the drawer then reach the blue block"),
+                                 tw::task_index("open the box then open the light then open the drawer then reach the blue block")};
+  plot::Figure f{"Potential along expert videos (Figure 4)", {}, 2};
+  for (int t : fig4) f.charts.push_back(potential_chart(std::string(tw::task_names[std::size_t(t)]), tw::run_task(t, 424242).frames, t, zoo, rewards));
+  plot::write_figure_png((dir / "potential_tasks.png").string(), f);
+
+  const int misordered_task = tw::task_index("open the light then open the drawer then reach the blue block");
+  for (const auto& c : tw::misordered_cases()) {
+    if (c.task != misordered_task) continue;
+    plot::Figure m{"Misordered action (Appendix B.1)", {}, 1, 800, 500};
+    m.charts.push_back(potential_chart("instruction: " + std::string(tw::task_names[std::size_t(c.task)]) + "; video: " +
+                                           std::string(tw::task(c.task).stages[std::size_t(c.stage)].name),
+                                       tw::run_misordered(c, 777).frames, c.task, zoo, rewards));
+    plot::write_figure_png((dir / "potential_misordered.png").string(), m);
+    break;
+  }
+
+  // Correct: the expert of "open the drawer then open the light"; incorrect: the same motions in the
+  // other order (light first), under the same instruction.
+  const int task = tw::task_index("open the drawer then open the light");
+  tw::World start;
+  start.reset(tw::task(task).initial, 99);
+  const std::vector<tw::Motion> wrong = {tw::Motion::push_button, tw::Motion::reach_closed_drawer_holder, tw::Motion::pull_drawer};
+  plot::Figure c{"Correct and incorrect videos for \"open the drawer then open the light\"", {}, 2};
+  c.charts.push_back(potential_chart("correct video", tw::run_task(task, 99).frames, task, zoo, rewards));
+  c.charts.push_back(potential_chart("incorrect video (light first)", tw::run_motions(start, wrong, 99).frames, task, zoo, rewards));
+  plot::write_figure_png((dir / "potential_correct_incorrect.png").string(), c);
+}
+
+}  // namespace victor::rl

@@ -1,0 +1,133 @@
+// The VICtoR reward functions of the experiments: the Stage baseline, the full model (MPE trained on
+// motion-level videos only, §4.3) with its Table 3 ablations, and `victor-task` (the same MPE
+// objective on whole-task videos, §5.1 baseline 5). Stages come from ground-truth object states, as
+// the paper's policy training uses a ground-truth detector (§5.1).
+#pragma once
+
+#include <memory>
+#include <unistd.h>
+#include <string>
+#include <vector>
+
+#include "shaping.hpp"
+#include "victor/encoders/hash_text_encoder.hpp"
+#include "victor/encoders/pixel_encoder.hpp"
+#include "victor/knowledge/decomposer.hpp"
+#include "victor/knowledge/schema_json.hpp"
+#include "victor/motion/evaluator.hpp"
+#include "victor/motion/mpe_model.hpp"
+#include "victor/motion/text_table.hpp"
+#include "victor/motion/trainer.hpp"
+#include "victor/reward/reward_model.hpp"
+#include "videos.hpp"
+
+namespace victor::rl {
+
+using VictorMpe = MotionProgressModel<PixelEncoder<float>>;
+using VictorEvaluator = MotionProgressEvaluator<VictorMpe, HashTextEncoder>;
+
+struct MpeSettings {
+  PixelEncoderConfig encoder{.input = 32, .hidden = {256}, .dim = 128};
+  MpeHeadConfig heads{.hidden = {128}};
+  HashTextEncoder text{};
+  MpeTrainConfig train{.steps = 5000};
+  bool progress_bar = true;  // on stderr, when it is a terminal
+};
+
+// A trained MPE and the range of its progress distances: the mean S-distance ||p - l^motion|| at the
+// first frame of the training motion videos. The paper picks lambda_m as "the biggest range of the
+// progress" (Appendix D); with this range the well-posed progress runs from about 0 at a motion's
+// start to 1 at its end whatever the scale of the text embeddings.
+struct TrainedMpe {
+  VictorMpe model;
+  float progress_range = 36;
+};
+
+inline float progress_range(const VictorMpe& mpe, const Matrix& text, const VideoSet& videos) {
+  std::vector<ImageView> first;
+  std::vector<MotionId> label;
+  for (const auto& v : videos.videos) first.push_back(v.frames.front()), label.push_back(v.motion);
+  nn::Mat<float> f, m, p;
+  VictorMpe::tape_type tape;
+  mpe.forward(first, f, m, p, tape);
+  double sum = 0;
+  for (Eigen::Index i = 0; i < p.rows(); ++i) sum += (p.row(i) - text.row(label[std::size_t(i)])).norm();
+  return p.rows() > 0 ? float(sum / double(p.rows())) : 36.f;
+}
+
+// The toy task's knowledge from the offline decomposer over the paper-sim schema (§4.1).
+inline TaskKnowledge toy_task_knowledge(int task) {
+  const auto schema = schemas::paper_sim();
+  return decompose(schema, tw::task_names[std::size_t(task)], tw::SchemaMap(*schema).states(tw::task(task).initial));
+}
+
+// Trains an MPE on `videos` against `text` (one row per label, l^n last), with the arbitrary videos as negatives.
+inline TrainedMpe train_mpe(const MpeSettings& s, const Matrix& text, const VideoSet& videos, const VideoSet& arbitrary) {
+  nn::Rng rng(s.train.seed * 7919 + 11);
+  VictorMpe model(PixelEncoder<float>(s.encoder, rng), std::size_t(text.cols()), s.heads, rng);
+  MpeTrainer<VictorMpe> trainer(model, text, s.train);
+  trainer.train(videos.videos, arbitrary.videos, nn::ProgressBar(s.train.steps, "mpe", s.progress_bar && ::isatty(STDERR_FILENO)));
+  const float range = progress_range(model, text, videos);
+  return {std::move(model), range};
+}
+
+// The full model: trained on motion-level videos only.
+inline TrainedMpe train_victor(const MpeSettings& s, const VideoSet& motions, const VideoSet& arbitrary) {
+  return train_mpe(s, motion_text_table(*schemas::paper_sim(), s.text), motions, arbitrary);
+}
+
+// `victor-task`: the same objective with every task video labelled by its instruction.
+inline Matrix task_text_table(const HashTextEncoder& text) {
+  std::vector<std::string> texts(tw::task_names.begin(), tw::task_names.end());
+  texts.push_back(arbitrary_movement_text);
+  Matrix out;
+  text.encode(texts, out);
+  return out;
+}
+
+// The VICtoR pipeline for one task: ground-truth states -> ExactMatch stage -> learned MPE -> Potential.
+template <class Potential>
+std::shared_ptr<RewardFunction> victor_reward(const TrainedMpe& mpe, const MpeSettings& s, int task) {
+  using Model = RewardModel<GroundTruthStates, ExactMatch, VictorEvaluator, Potential>;
+  VictorEvaluator evaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, WellPosedProgress{mpe.progress_range});
+  return std::make_shared<ModelReward<Model>>(Model(GroundTruthStates{}, ExactMatch{}, std::move(evaluator)),
+                                              toy_task_knowledge(task), true);
+}
+
+// The Stage baseline: phi = the stage number of the ground-truth states; no frames needed.
+inline std::shared_ptr<RewardFunction> stage_reward(int task) {
+  using Model = RewardModel<GroundTruthStates, ExactMatch, OracleMotionEvaluator, StageOnly>;
+  return std::make_shared<ModelReward<Model>>(Model{}, toy_task_knowledge(task), false);
+}
+
+// `victor-task`: phi = the well-posed progress of the frame towards the instruction, S(p, l^task).
+class TaskMpeReward final : public ShapedPotential {
+ public:
+  TaskMpeReward(const TrainedMpe& mpe, const HashTextEncoder& text, int task)
+      : mpe_(mpe.model), progress_{mpe.progress_range} {
+    const std::vector<std::string> instruction{std::string(tw::task_names[std::size_t(task)])};
+    Matrix e;
+    text.encode(instruction, e);
+    instruction_ = e;
+  }
+
+ protected:
+  void raw_potentials(std::span<const Observation> obs, std::span<float> out, std::size_t) override {
+    frames_.clear();
+    for (const auto& o : obs) frames_.push_back(o.frame);
+    mpe_.forward(frames_, f_, m_, p_, tape_);
+    for (std::size_t i = 0; i < obs.size(); ++i)
+      out[i] = progress_(sim_(p_.row(Eigen::Index(i)), instruction_.row(0)));
+  }
+
+ private:
+  VictorMpe mpe_;
+  Matrix instruction_;
+  NegativeL2 sim_;
+  WellPosedProgress progress_;
+  std::vector<ImageView> frames_;
+  nn::Mat<float> f_, m_, p_;
+  VictorMpe::tape_type tape_;
+};
+
+}  // namespace victor::rl

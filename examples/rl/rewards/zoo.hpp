@@ -1,0 +1,135 @@
+// The reward functions of the experiments, selectable by name, and the training of the learned ones
+// from videos made in memory: `victor` on motion-level videos only, the baselines on full-length
+// task videos (Appendix D, "Training Data Details").
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <exception>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "liv.hpp"
+#include "lorel.hpp"
+#include "victor_models.hpp"
+
+namespace victor::rl {
+
+// Every name `experiment --rewards` accepts, in the order of the paper's tables.
+inline const std::vector<std::string>& reward_names() {
+  static const std::vector<std::string> names = {"sparse", "stage",  "liv",          "lorel",
+                                                 "victor-task", "victor", "victor-stage", "victor-stage-motion"};
+  return names;
+}
+
+struct ZooSettings {
+  int per_motion = 100;  // motion-level videos per motion (the paper: 150)
+  int per_task = 40;     // full-length videos per task (the paper: 150)
+  int arbitrary = 150;   // arbitrary-movement videos, the negatives of L_mcn
+  int arbitrary_length = 20;
+  int frame = 32;        // frames are rendered at frame x frame
+  MpeSettings mpe;
+  LivSettings liv;
+  LorelSettings lorel;
+  std::uint64_t seed = 0;
+  int threads = 2;
+};
+
+class RewardZoo {
+ public:
+  // Makes the videos and trains every model that `names` need, `threads` models at a time.
+  RewardZoo(const ZooSettings& s, const std::vector<std::string>& names, std::ostream* log) : settings_(s) {
+    for (const auto& n : names)
+      if (std::find(reward_names().begin(), reward_names().end(), n) == reward_names().end()) {
+        std::string known;
+        for (const auto& k : reward_names()) known += (known.empty() ? "" : ", ") + k;
+        throw parse_error("unknown reward \"" + n + "\"; known rewards: " + known);
+      }
+    auto wants = [&](const std::string& n) { return std::find(names.begin(), names.end(), n) != names.end(); };
+    const bool victor = wants("victor") || wants("victor-stage") || wants("victor-stage-motion");
+    const bool tasks = wants("liv") || wants("lorel") || wants("victor-task");
+    if (victor) {
+      say(log, "making motion-level videos (" + std::to_string(s.per_motion) + " per motion) ...");
+      motions_ = motion_videos(*schemas::paper_sim(), s.per_motion, s.frame, s.seed * 3 + 1);
+    }
+    if (victor || wants("victor-task")) arbitrary_ = arbitrary_videos(*schemas::paper_sim(), s.arbitrary, s.arbitrary_length, s.frame, s.seed * 3 + 2);
+    if (tasks) {
+      say(log, "making full-length task videos (" + std::to_string(s.per_task) + " per task) ...");
+      tasks_ = task_videos(*schemas::paper_sim(), s.per_task, s.frame, s.seed * 3 + 3);
+    }
+    std::vector<std::pair<std::string, std::function<void()>>> jobs;
+    if (victor) jobs.emplace_back("victor MPE (motion videos)", [&] { victor_.emplace(train_victor(settings_.mpe, motions_, arbitrary_)); });
+    if (wants("victor-task"))
+      jobs.emplace_back("victor-task MPE (task videos)",
+                        [&] { task_mpe_.emplace(train_mpe(settings_.mpe, task_text_table(s.mpe.text), tasks_, arbitrary_)); });
+    if (wants("liv")) jobs.emplace_back("LIV (task videos)", [&] { liv_.emplace(train_liv(s.liv, tasks_)); });
+    if (wants("lorel")) jobs.emplace_back("LOReL (task videos)", [&] { lorel_.emplace(train_lorel(s.lorel, tasks_)); });
+    for (const auto& j : jobs) say(log, "training " + j.first + " ...");
+    if (jobs.size() > 1) settings_.mpe.progress_bar = false;  // one bar per line: only when training alone
+    run_parallel(jobs.size(), std::max(1, s.threads), [&](std::size_t i) { jobs[i].second(); });
+    if (!jobs.empty()) say(log, "reward models trained");
+  }
+
+  int frame_size() const { return settings_.frame; }
+  const VideoSet& task_demos() const { return tasks_; }
+
+  // A fresh reward function for one task; safe to call from several threads.
+  std::shared_ptr<RewardFunction> make(const std::string& name, int task) const {
+    if (name == "sparse") return std::make_shared<SparseReward>();
+    if (name == "stage") return stage_reward(task);
+    if (name == "victor") return victor_reward<Hierarchical>(need(victor_, name), settings_.mpe, task);
+    if (name == "victor-stage") return victor_reward<StageOnly>(need(victor_, name), settings_.mpe, task);
+    if (name == "victor-stage-motion") return victor_reward<StageMotion>(need(victor_, name), settings_.mpe, task);
+    std::shared_ptr<ShapedPotential> r;
+    if (name == "victor-task") r = std::make_shared<TaskMpeReward>(need(task_mpe_, name), settings_.mpe.text, task);
+    else if (name == "liv") r = std::make_shared<LivReward>(need(liv_, name), settings_.liv.text, task);
+    else if (name == "lorel") r = std::make_shared<LorelReward>(need(lorel_, name), settings_.lorel.text, task);
+    else throw parse_error("unknown reward \"" + name + "\"");
+    r->calibrate(tasks_, task);
+    return r;
+  }
+
+  // Runs body(0..count-1) on `threads` threads.
+  static void run_parallel(std::size_t count, int threads, const std::function<void(std::size_t)>& body) {
+    std::atomic<std::size_t> next{0};
+    std::vector<std::exception_ptr> errors(count);
+    auto worker = [&] {
+      for (std::size_t i; (i = next++) < count;) {
+        try {
+          body(i);
+        } catch (...) {
+          errors[i] = std::current_exception();
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < std::min<int>(threads, int(count)); ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+    for (auto& e : errors)
+      if (e) std::rethrow_exception(e);
+  }
+
+ private:
+  template <class M>
+  static const M& need(const std::optional<M>& m, const std::string& name) {
+    if (!m) throw error("RewardZoo: the model of reward \"" + name + "\" was not trained (name it in --rewards)");
+    return *m;
+  }
+  static void say(std::ostream* log, const std::string& line) {
+    if (log) *log << "[rewards] " << line << std::endl;
+  }
+
+  ZooSettings settings_;
+  VideoSet motions_, arbitrary_, tasks_;
+  std::optional<TrainedMpe> victor_, task_mpe_;
+  std::optional<LivModel> liv_;
+  std::optional<LorelModel> lorel_;
+};
+
+}  // namespace victor::rl

@@ -1,0 +1,94 @@
+// Rendered training videos made in memory from the toy world's experts: motion-level videos and
+// arbitrary movement (what VICtoR trains on, §4.3) and full-length task videos (what the baselines
+// and `victor-task` train on, Appendix D "Training Data Details").
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "experts.hpp"
+#include "observation.hpp"
+#include "render.hpp"
+#include "tasks.hpp"
+#include "victor/knowledge/schema.hpp"
+#include "victor/motion/training_video.hpp"
+
+namespace victor::rl {
+
+namespace tw = victor::toyworld;
+
+// Videos whose frames live in `frames` (a deque, so views stay valid as it grows). `motion` of a
+// task video is the task index; of a motion video, the schema's MotionId.
+struct VideoSet {
+  std::deque<Image> frames;
+  std::vector<TrainingVideo> videos;
+  std::vector<std::vector<float>> progress;  // per video and frame: the annotated fraction done
+
+  VideoSet() = default;
+  VideoSet(const VideoSet&) = delete;  // videos point into frames
+  VideoSet& operator=(const VideoSet&) = delete;
+  VideoSet(VideoSet&&) = default;
+  VideoSet& operator=(VideoSet&&) = default;
+
+  void add(const tw::Rollout& r, MotionId label, const tw::Renderer& renderer, const tw::SchemaMap& map) {
+    TrainingVideo v;
+    v.motion = label;
+    for (const tw::World& w : r.frames) {
+      frames.emplace_back();
+      renderer.render(w, frames.back());
+      v.frames.push_back(frames.back().view());
+      v.states.push_back(map.states(w.states()));
+    }
+    videos.push_back(std::move(v));
+    progress.push_back(r.progress);
+  }
+};
+
+// `per_motion` successful expert videos of every motion, each from a random valid start.
+inline VideoSet motion_videos(const Schema& schema, int per_motion, int size, std::uint64_t seed) {
+  VideoSet set;
+  const tw::Renderer renderer(size, size);
+  const tw::SchemaMap map(schema);
+  for (int m = 0; m < tw::motion_count; ++m) {
+    const auto motion = tw::Motion(m);
+    int made = 0;
+    for (std::uint64_t attempt = 0; made < per_motion && attempt < std::uint64_t(per_motion) * 4; ++attempt) {
+      const std::uint64_t s = tw::Rng::derive(seed, std::uint64_t(m) * 100000 + attempt);
+      const tw::Rollout r = tw::run_motion(tw::random_start(motion, s), motion, s + 1);
+      if (!r.success || r.frames.size() < 3) continue;
+      set.add(r, map.motion(motion), renderer, map);
+      ++made;
+    }
+  }
+  return set;
+}
+
+inline VideoSet arbitrary_videos(const Schema& schema, int count, int length, int size, std::uint64_t seed) {
+  VideoSet set;
+  const tw::Renderer renderer(size, size);
+  const tw::SchemaMap map(schema);
+  for (int i = 0; i < count; ++i)
+    set.add(tw::run_arbitrary(tw::Rng::derive(seed, std::uint64_t(i)), length), arbitrary_motion, renderer, map);
+  return set;
+}
+
+// `per_task` successful expert demonstrations of every task, labelled with the task index.
+inline VideoSet task_videos(const Schema& schema, int per_task, int size, std::uint64_t seed) {
+  VideoSet set;
+  const tw::Renderer renderer(size, size);
+  const tw::SchemaMap map(schema);
+  for (int t = 0; t < tw::task_count; ++t) {
+    int made = 0;
+    for (std::uint64_t attempt = 0; made < per_task && attempt < std::uint64_t(per_task) * 4; ++attempt) {
+      const tw::Rollout r = tw::run_task(t, tw::Rng::derive(seed, std::uint64_t(t) * 100000 + attempt));
+      if (!r.success || r.frames.size() < 3) continue;
+      set.add(r, MotionId(t), renderer, map);
+      ++made;
+    }
+  }
+  return set;
+}
+
+}  // namespace victor::rl

@@ -1,0 +1,125 @@
+// Tests for `victor-toyworld experiment` and its pieces: a tiny configuration runs end to end and
+// writes results.json in the documented shape, the tables and valid, non-trivial PNG figures; bad
+// command lines give exit code 2, an unknown task or reward exit code 1.
+#include <catch2/catch.hpp>
+
+#include <stb/stb_image.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "experiment.hpp"
+#include "task_env.hpp"
+
+namespace fs = std::filesystem;
+namespace rl = victor::rl;
+namespace tw = victor::toyworld;
+
+namespace {
+
+int run_command(const std::string& args) {
+  const std::string cmd = std::string(VICTOR_TOYWORLD_EXE) + " " + args + " > /dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Decodes a PNG; returns the share of pixels that are not background white (0 when it does not decode).
+double ink_share(const fs::path& png, int& w, int& h) {
+  int channels = 0;
+  unsigned char* p = stbi_load(png.string().c_str(), &w, &h, &channels, 3);
+  if (!p) return 0;
+  std::size_t ink = 0;
+  for (int i = 0; i < w * h; ++i) ink += p[3 * i] < 200 || p[3 * i + 1] < 200 || p[3 * i + 2] < 200;
+  stbi_image_free(p);
+  return double(ink) / double(w * h);
+}
+
+}  // namespace
+
+TEST_CASE("a tiny experiment runs end to end and writes results, tables and figures", "[experiment]") {
+  const fs::path out = fs::temp_directory_path() / "victor_rl_experiment_test";
+  fs::remove_all(out);
+  const std::string tasks = "\"reach the blue block,open the box\"";
+  REQUIRE(run_command("experiment --tasks " + tasks + " --rewards sparse,stage,victor,liv,lorel,victor-task --seeds 2 "
+                      "--steps-scale 0.01 --envs 4 --eval-episodes 4 --per-motion 4 --per-task 3 --reward-steps 5 --out " +
+                      out.string()) == 0);
+
+  std::ifstream in(out / "results.json");
+  const auto j = nlohmann::json::parse(in);
+  REQUIRE(j.size() == 2);
+  for (const char* task : {"reach the blue block", "open the box"}) {
+    REQUIRE(j.contains(task));
+    CHECK(j[task].size() == 6);
+    for (const auto& [reward, s] : j[task].items()) {
+      REQUIRE(s["per_seed"].size() == 2);
+      double mean = 0;
+      for (double x : s["per_seed"]) {
+        CHECK(x >= 0);
+        CHECK(x <= 1);
+        mean += x / 2;
+      }
+      CHECK(double(s["mean"]) == Approx(mean));
+      CHECK(double(s["std"]) >= 0);
+    }
+  }
+  std::ifstream tables(out / "tables.md");
+  const std::string md((std::istreambuf_iterator<char>(tables)), std::istreambuf_iterator<char>());
+  CHECK(md.find("Table 1") != std::string::npos);
+  CHECK(md.find("Table 2") != std::string::npos);
+  CHECK(md.find("| **VICtoR** |") != std::string::npos);
+
+  for (const char* png : {"learning_curves.png", "potential_tasks.png", "potential_misordered.png",
+                          "potential_correct_incorrect.png"}) {
+    INFO(png);
+    int w = 0, h = 0;
+    const double ink = ink_share(out / png, w, h);
+    CHECK(w >= 600);
+    CHECK(h >= 400);
+    CHECK(ink > 0.02);  // axes, text and curves
+    CHECK(ink < 0.6);   // and mostly background
+  }
+  fs::remove_all(out);
+}
+
+TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
+  CHECK(run_command("experiment") == 2);
+  CHECK(run_command("experiment --tasks all --rewards sparse --seeds 0 --out /tmp/x") == 2);
+  CHECK(run_command("experiment --tasks all --rewards sparse --seeds 1 --out /tmp/x --bogus 1") == 2);
+  CHECK(run_command("experiment --tasks \"fly to the moon\" --rewards sparse --seeds 1 --out /tmp/victor_rl_x") == 1);
+  CHECK(run_command("experiment --tasks all --rewards telepathy --seeds 1 --out /tmp/victor_rl_x") == 1);
+}
+
+TEST_CASE("the Table 8 budgets and the reward names are those of the paper", "[experiment]") {
+  CHECK(rl::table8_budget(tw::task_index("reach the blue block")) == 30000);
+  CHECK(rl::table8_budget(tw::task_index("open the box then open the light then open the drawer then reach the blue block")) == 500000);
+  CHECK_THROWS_AS(rl::table8_budget(11), victor::schema_error);
+  CHECK(rl::reward_names().size() == 8);
+}
+
+TEST_CASE("the stage reward's potential rises stage by stage along an expert video", "[experiment]") {
+  const int task = tw::task_index("open the drawer then open the light");
+  const auto reward = rl::RewardZoo(rl::ZooSettings{}, {"stage"}, nullptr).make("stage", task);
+  const tw::Rollout demo = tw::run_task(task, 3);
+  std::vector<double> phi;
+  {
+    rl::WorldObserver observer(32);
+    victor::Observation obs;
+    reward->begin(1);
+    observer.observe(demo.frames[0], false, false, obs);
+    reward->reset(0, obs);
+    float r = 0, p = 0;
+    for (const auto& w : demo.frames) {
+      observer.observe(w, tw::task_success(task, w), false, obs);
+      reward->step(std::span<const victor::Observation>(&obs, 1), std::span<float>(&r, 1), std::span<float>(&p, 1));
+      phi.push_back(p);
+    }
+  }
+  CHECK(phi.front() == 0);
+  CHECK(phi.back() == Approx(1));
+  CHECK(std::is_sorted(phi.begin(), phi.end()));
+  CHECK(std::find(phi.begin(), phi.end(), 0.5f) != phi.end());  // the middle stage is seen
+}

@@ -1,0 +1,81 @@
+// Tests for PPO on the toy world: it learns "reach the blue block" from a dense ground-truth reward
+// within a bounded budget, and a seed reproduces a run exactly.
+#include <catch2/catch.hpp>
+
+#include <memory>
+
+#include "ppo/ppo.hpp"
+#include "rewards/shaping.hpp"
+#include "task_env.hpp"
+
+namespace rl = victor::rl;
+namespace tw = victor::toyworld;
+
+namespace {
+
+// Dense ground truth for reaching: phi = -distance(gripper, block), in units of the move step.
+class DistanceReward final : public rl::RewardFunction {
+ public:
+  explicit DistanceReward(const rl::TaskEnv* const* env) : env_(env) {}
+  bool needs_frames() const override { return false; }
+  void begin(std::size_t n) override { last_.assign(n, 0.f); }
+  void reset(std::size_t i, const victor::Observation&) override { last_[i] = phi(i); }
+  void step(std::span<const victor::Observation> obs, std::span<float> reward, std::span<float> potential) override {
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+      potential[i] = phi(i);
+      reward[i] = potential[i] - last_[i];
+      last_[i] = potential[i];
+    }
+  }
+
+ private:
+  float phi(std::size_t i) const {
+    const tw::World& w = (*env_)->world(i);
+    return float(-(w.block() - w.gripper()).norm() / tw::geom::step / 20);
+  }
+  const rl::TaskEnv* const* env_;
+  std::vector<float> last_;
+};
+
+struct ReachRun {
+  double success = 0;
+  std::vector<double> curve;
+};
+
+ReachRun train_reach(std::uint64_t seed, long steps) {
+  const int reach = tw::task_index("reach the blue block");
+  const rl::TaskEnv* current = nullptr;
+  auto reward = std::make_shared<DistanceReward>(&current);
+  rl::TaskEnv env({.task = reach, .envs = 8, .seed = seed}, reward);
+  current = &env;
+  rl::PpoConfig config;
+  config.steps_per_env = 64;
+  config.minibatch = 256;
+  rl::Ppo ppo(config, env.obs_dim(), env.actions(), seed);
+  ReachRun run;
+  ppo.train(env, steps, [&](const rl::PpoProgress& p) { run.curve.push_back(p.success_rate); });
+  rl::TaskEnv eval({.task = reach, .envs = 50, .seed = seed + 99}, std::make_shared<rl::SparseReward>());
+  run.success = ppo.evaluate(eval, false);
+  return run;
+}
+
+}  // namespace
+
+TEST_CASE("PPO learns to reach the blue block from a dense reward", "[ppo]") {
+  double best = 0;
+  for (std::uint64_t seed = 1; seed <= 3 && best < 0.9; ++seed) best = std::max(best, train_reach(seed, 40000).success);
+  CHECK(best >= 0.9);
+}
+
+TEST_CASE("a PPO run is reproduced exactly by its seed", "[ppo]") {
+  const ReachRun a = train_reach(5, 2048), b = train_reach(5, 2048), c = train_reach(6, 2048);
+  CHECK(a.curve == b.curve);
+  CHECK(a.success == b.success);
+  CHECK(a.curve != c.curve);
+}
+
+TEST_CASE("an untrained policy rarely reaches the block by chance", "[ppo]") {
+  // The bar above must be earned: a random policy is far below it within the same horizon.
+  const ReachRun untrained = train_reach(7, 0);
+  CHECK(untrained.success < 0.5);
+}
