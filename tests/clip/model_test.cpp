@@ -2,6 +2,7 @@
 // a tiny random-weight model and the full ViT-B/32 shape with formula weights; error = max|a-b| / max|b|.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <span>
 
 #include "model_fixtures.hpp"
@@ -75,6 +76,27 @@ TEST_CASE("towers reject inputs of the wrong size or out of the vocabulary", "[c
   CHECK_THROWS_AS(t.model.text.encode(std::span(bad).first(76), 1, out, ws), shape_error);
 }
 
+TEST_CASE("the encoder adapters preprocess frames and normalise rows", "[clip][model]") {
+  Tiny t;
+  const VisionEncoder<> encoder(std::move(t.model.vision));
+  static_assert(ImageEncoder<VisionEncoder<>>);
+  Image frame(45, 37);  // landscape and odd-sized: resized to height 32, then centre-cropped
+  for (std::size_t i = 0; i < frame.pixels.size(); ++i) frame.pixels[i] = std::uint8_t(i * 7 % 251);
+  const std::vector<ImageView> batch{frame.view(), frame.view()};
+  Matrix out;
+  encoder.encode(batch, out);
+  REQUIRE(out.rows() == 2);
+  REQUIRE(std::size_t(out.cols()) == encoder.dim());
+  // The same as preprocessing by hand and calling the tower.
+  std::vector<float> pixels(encoder.tower().pixels_per_image());
+  Preprocessor{32}(frame.view(), pixels);
+  Workspace ws;
+  Matrix direct;
+  encoder.tower().encode(pixels, 1, direct, ws);
+  CHECK(fx::relative_error(out.row(0), direct / direct.norm()) <= 1e-6);
+  CHECK(out.row(1).norm() == Approx(1.0f));
+}
+
 TEST_CASE("full ViT-B/32 shape with formula weights matches PyTorch", "[clip][model][vit_b32]") {
   const auto j = fx::read_json("vit_b32_synthetic.json");
   const Config c = fx::config(j["config"]);
@@ -99,4 +121,17 @@ TEST_CASE("full ViT-B/32 shape with formula weights matches PyTorch", "[clip][mo
   INFO("image rel err " << image_error << ", text rel err " << text_error);
   CHECK(image_error <= 1e-5);
   CHECK(text_error <= 1e-5);
+
+  // End to end through the real tokenizer: "a photo of a cat" gives the fixture's first id row.
+  const std::filesystem::path vocab = std::string(VICTOR_SHARED_DIR) + "/clip/bpe_simple_vocab_16e6.txt.gz";
+  if (!std::filesystem::exists(vocab)) {
+    WARN("real CLIP vocabulary absent at " << vocab << ": text adapter check skipped");
+    return;
+  }
+  const clip::TextEncoder<> encoder(std::move(model.text), Tokenizer::from_file(vocab));
+  Matrix adapted;
+  const std::vector<std::string> texts{"a photo of a cat"};
+  encoder.encode(texts, adapted);
+  const Matrix expected = fx::matrix(j["text_embeddings"], 2).topRows(1);
+  CHECK(fx::relative_error(adapted, expected / expected.norm()) <= 1e-5);
 }

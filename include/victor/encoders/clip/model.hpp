@@ -3,10 +3,17 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <span>
+#include <string>
 #include <utility>
+#include <vector>
 
+#include "victor/concepts.hpp"
 #include "victor/encoders/clip/gemm.hpp"
+#include "victor/encoders/clip/preprocess.hpp"
 #include "victor/encoders/clip/text.hpp"
+#include "victor/encoders/clip/tokenizer.hpp"
 #include "victor/encoders/clip/transformer.hpp"
 #include "victor/encoders/clip/vision.hpp"
 #include "victor/encoders/clip/weights.hpp"
@@ -41,5 +48,71 @@ class Model {
   TextTower<G> text;
   float logit_scale;
 };
+
+// The vision tower as an ImageEncoder: frames are preprocessed as OpenAI's clip._transform does (Pillow
+// bicubic resize, centre crop, normalise), then encoded as one batch; rows L2-normalised unless asked not to.
+template <GemmBackend G = EigenGemm>
+class VisionEncoder {
+ public:
+  explicit VisionEncoder(VisionTower<G> tower, bool normalize = true)
+      : tower_(std::move(tower)), preprocess_{tower_.config().image}, normalize_(normalize) {}
+
+  std::size_t dim() const { return tower_.dim(); }
+  const VisionTower<G>& tower() const { return tower_; }
+
+  void encode(std::span<const ImageView> batch, Matrix& out) const {
+    // Per-thread buffers: concurrent calls share nothing, repeated calls reuse them.
+    thread_local Workspace ws;
+    thread_local std::vector<float> pixels;
+    const std::size_t per_image = tower_.pixels_per_image();
+    pixels.resize(batch.size() * per_image);
+    const std::span<float> all(pixels);  // not `pixels` inside the loop: that would be each worker's own
+    const auto n = std::int64_t(batch.size());
+#pragma omp parallel for num_threads(tower_.gemm().thread_count()) if (n > 1)
+    for (std::int64_t i = 0; i < n; ++i)
+      preprocess_(batch[std::size_t(i)], all.subspan(std::size_t(i) * per_image, per_image));
+    tower_.encode(all, Eigen::Index(n), out, ws);
+    if (normalize_) normalize_rows(out);
+  }
+
+ private:
+  VisionTower<G> tower_;
+  Preprocessor preprocess_;
+  bool normalize_;
+};
+
+// The text tower as a TextEncoder: OpenAI's BPE tokenizer (start, ids, end, zero padding to the context),
+// then one batch; rows L2-normalised unless asked not to.
+template <GemmBackend G = EigenGemm>
+class TextEncoder {
+ public:
+  TextEncoder(TextTower<G> tower, Tokenizer tokenizer, bool normalize = true)
+      : tower_(std::move(tower)), tokenizer_(std::move(tokenizer)), normalize_(normalize) {}
+
+  std::size_t dim() const { return tower_.dim(); }
+  const TextTower<G>& tower() const { return tower_; }
+  const Tokenizer& tokenizer() const { return tokenizer_; }
+
+  void encode(std::span<const std::string> texts, Matrix& out) const {
+    thread_local Workspace ws;
+    thread_local std::vector<std::int32_t> ids;
+    const std::size_t context = std::size_t(tower_.config().context);
+    ids.assign(texts.size() * context, 0);
+    for (std::size_t i = 0; i < texts.size(); ++i) {
+      const std::vector<int> row = tokenizer_.tokenize(texts[i], context);
+      std::copy(row.begin(), row.end(), ids.begin() + std::ptrdiff_t(i * context));
+    }
+    tower_.encode(ids, Eigen::Index(texts.size()), out, ws);
+    if (normalize_) normalize_rows(out);
+  }
+
+ private:
+  TextTower<G> tower_;
+  Tokenizer tokenizer_;
+  bool normalize_;
+};
+
+static_assert(victor::ImageEncoder<VisionEncoder<>>);
+static_assert(victor::TextEncoder<TextEncoder<>>);
 
 }  // namespace victor::clip
