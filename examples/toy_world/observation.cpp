@@ -1,6 +1,7 @@
 // Toy world to victor value types (see observation.hpp).
 #include "observation.hpp"
 
+#include <algorithm>
 #include <string>
 
 #include "victor/error.hpp"
@@ -19,6 +20,23 @@ SchemaMap::SchemaMap(const Schema& schema) : schema_objects_(schema.objects.size
 ObjectStates SchemaMap::states(const WorldStates& s) const {
   ObjectStates out(schema_objects_);
   for (int o = 0; o < object_count; ++o) out[std::size_t(objects_[o])] = states_[o][s.s[o]];
+  return out;
+}
+
+WorldStates SchemaMap::world_states(const ObjectStates& s) const {
+  if (s.size() != schema_objects_)
+    throw schema_error("object states: " + std::to_string(s.size()) + " objects, the schema has " +
+                       std::to_string(schema_objects_));
+  WorldStates out;
+  for (int o = 0; o < object_count; ++o) {
+    const StateId id = s[std::size_t(objects_[o])];
+    const auto* end = states_[o].data() + state_counts[o];
+    const auto* it = std::find(states_[o].data(), end, id);
+    if (it == end)
+      throw schema_error("object states: state " + std::to_string(id) + " of \"" + std::string(object_names[o]) +
+                         "\" is not a toy-world state");
+    out.s[o] = int(it - states_[o].data());
+  }
   return out;
 }
 

@@ -20,6 +20,9 @@ class SchemaMap {
 
   std::size_t schema_object_count() const { return schema_objects_; }
   ObjectStates states(const WorldStates& s) const;
+  // The inverse, e.g. to reset the world to a TaskKnowledge's initial environment; throws
+  // victor::schema_error for an unknown state or a state the toy world does not have.
+  WorldStates world_states(const ObjectStates& s) const;
   // Every object is present (a ground-truth detector finds hidden objects too; PixelBox::visible
   // tells which are seen). Objects of the schema that the toy world lacks are absent.
   ObjectBoxes boxes(const GroundTruthBoxes& b) const;

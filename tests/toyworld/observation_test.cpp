@@ -20,6 +20,20 @@ TEST_CASE("the toy world's vocabulary maps onto the paper-sim schema by name", "
   }
 }
 
+TEST_CASE("schema states map back to toy-world states", "[toyworld][observation]") {
+  const auto schema = victor::schemas::paper_sim();
+  const SchemaMap map(*schema);
+  for (int d = 0; d < 2; ++d)
+    for (int k = 0; k < 3; ++k) {
+      const WorldStates s{{d, 1 - d, d, k}};
+      CHECK(map.world_states(map.states(s)) == s);
+    }
+  victor::ObjectStates unknown = map.states(WorldStates{});
+  unknown[std::size_t(map.object(Object::light))] = victor::unknown_state;
+  CHECK_THROWS_AS(map.world_states(unknown), victor::schema_error);
+  CHECK_THROWS_AS(map.world_states(victor::ObjectStates(2)), victor::schema_error);
+}
+
 TEST_CASE("a schema without the toy world's names is refused", "[toyworld][observation]") {
   victor::Schema s = *victor::schemas::paper_sim();
   s.motions[3] = "yank the drawer";
