@@ -10,19 +10,18 @@ target_compile_definitions(victor_test_main PUBLIC
   VICTOR_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 target_include_directories(victor_test_main PUBLIC "${PROJECT_SOURCE_DIR}/examples" "${CMAKE_CURRENT_SOURCE_DIR}")
 
-# The command-line tools the tests run, as VICTOR_TASK_CLI, VICTOR_TOYWORLD_CLI, VICTOR_CLIP_CLI.
-set(victor_cli_targets victor-task victor-toyworld victor-clip)
-
-# victor_test_area(<area> [LIBRARIES libs...]) builds victor-tests-<area> from tests/<area>/*_test.cpp.
+# victor_test_area(<area> [LIBRARIES libs...] [TOOLS tools...]) builds victor-tests-<area> from
+# tests/<area>/*_test.cpp; each command-line tool it runs is built first and named by a definition,
+# e.g. victor-task as VICTOR_TASK_CLI.
 function(victor_test_area area)
-  cmake_parse_arguments(ARG "" "" "LIBRARIES" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LIBRARIES;TOOLS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/*_test.cpp")
   if(NOT sources)
     return()
   endif()
   add_executable(victor-tests-${area} ${sources})
   target_link_libraries(victor-tests-${area} PRIVATE victor_test_main ${ARG_LIBRARIES})
-  foreach(cli IN LISTS victor_cli_targets)
+  foreach(cli IN LISTS ARG_TOOLS)
     if(TARGET ${cli})
       string(REPLACE "victor-" "" name "${cli}")
       string(TOUPPER "${name}" name)
@@ -33,10 +32,11 @@ function(victor_test_area area)
   catch_discover_tests(victor-tests-${area} TEST_PREFIX "${area}: " PROPERTIES TIMEOUT 600)
 endfunction()
 
-victor_test_area(core)
-victor_test_area(clip)
-victor_test_area(toyworld LIBRARIES victor_toyworld)
-victor_test_area(learn LIBRARIES victor_toyworld)
-victor_test_area(rl LIBRARIES victor_toyworld)
+victor_test_area(core TOOLS victor-task)
+victor_test_area(clip TOOLS victor-clip)
+victor_test_area(toyworld LIBRARIES victor_toyworld TOOLS victor-toyworld)
+victor_test_area(learn LIBRARIES victor_toyworld TOOLS victor-toyworld)
+victor_test_area(rl LIBRARIES victor_toyworld TOOLS victor-toyworld)
 
 include(packaging.cmake)
+include(headers.cmake)
