@@ -84,6 +84,7 @@ Arguments parse(int argc, char** argv) {
       throw UsageError{"unknown option " + arg};
     }
   }
+  for (const char* name : {"vision-heads", "text-heads", "threads"}) a.number(name);  // usage errors first
   return a;
 }
 
