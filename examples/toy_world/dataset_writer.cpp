@@ -241,6 +241,7 @@ DatasetSummary make_dataset(const DatasetConfig& config, const std::filesystem::
       {"split_rule", "episode i of each group (motion, task, misordered case, arbitrary) is validation when i % " +
                          std::to_string(config.validation_every) + " == " + std::to_string(config.validation_every - 1)},
       {"task_frames", config.task_frames},
+      {"episode_kinds", episode_kind_names},
       {"objects", objects},
       {"arbitrary_movement", {{"name", arbitrary_movement}, {"episodes", {{"train", arbitrary_counts[0]}, {"validation", arbitrary_counts[1]}}}}},
       {"motions", motions},

@@ -36,7 +36,9 @@ TEST_CASE("wrong arguments exit with 2, an unknown task with 1", "[toyworld][cli
   CHECK(run("render --task 'open the drawer' --out x --frobnicate 1") == 2);
   CHECK(run("make-dataset --per-motion 3") == 2);  // no --out
   CHECK(run("make-dataset --out x --size 2") == 2);
+  CHECK(run("render --task 'open the drawer' --motion 'pull the drawer out' --out x") == 2);
   CHECK(run("render --task 'open the fridge' --out " + scratch("r").string()) == 1);
+  CHECK(run("render --motion 'yank the drawer' --out " + scratch("r").string()) == 1);
 }
 
 TEST_CASE("render writes the frames and a contact sheet", "[toyworld][cli]") {
@@ -46,6 +48,13 @@ TEST_CASE("render writes the frames and a contact sheet", "[toyworld][cli]") {
   CHECK(sheet.width >= 64 * 2);
   const victor::Image first = victor::io::load_image(out / "frame_0000.png");
   CHECK((first.width == 64 && first.height == 64));
+}
+
+TEST_CASE("render shows one motion from a random start", "[toyworld][cli]") {
+  const fs::path out = scratch("motion");
+  REQUIRE(run("render --motion 'slide the box holder forward' --size 48 --seed 4 --out " + out.string()) == 0);
+  CHECK(fs::exists(out / "contact_sheet.png"));
+  CHECK(fs::exists(out / "frame_0001.png"));
 }
 
 TEST_CASE("make-dataset writes a dataset the reader opens", "[toyworld][cli]") {

@@ -71,7 +71,7 @@ struct LearnedReward {
     safetensors::Writer w;
     w.metadata("format", "victor-learned-reward");
     w.metadata("text_encoder", to_json(text).dump());
-    write_pixel_mpe(w, mpe, "mpe.");
+    write_mpe(w, mpe, "mpe.");
     write_state_classifier(w, states, "state.");
     if (trainer) trainer->save_state(w, "mpe.");
     w.save(path);
@@ -83,7 +83,7 @@ struct LearnedReward {
     if (fmt == f.metadata().end() || fmt->second != "victor-learned-reward")
       throw format_error("checkpoint '" + path.string() + "': not a victor learned reward model (metadata 'format')");
     HashTextEncoder text = hash_text_encoder(f, "text_encoder");
-    LearnedMpe mpe = read_pixel_mpe(f, "mpe.");
+    LearnedMpe mpe = read_mpe<PixelEncoder<float>>(f, "mpe.");
     if (mpe.text_dim() != text.dim())
       throw format_error("checkpoint '" + path.string() + "': heads of width " + std::to_string(mpe.text_dim()) +
                          " but a text encoder of width " + std::to_string(text.dim()));
