@@ -4,6 +4,7 @@
 // the paper's policy training uses a ground-truth detector (§5.1).
 #pragma once
 
+#include <algorithm>
 #include <memory>
 #include <unistd.h>
 #include <string>
@@ -34,10 +35,11 @@ struct MpeSettings {
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
 
-// A trained MPE and the range of its progress distances: the mean S-distance ||p - l^motion|| at the
-// first frame of the training motion videos. The paper picks lambda_m as "the biggest range of the
-// progress" (Appendix D); with this range the well-posed progress runs from about 0 at a motion's
-// start to 1 at its end whatever the scale of the text embeddings.
+// A trained MPE and the range of its progress distances. The paper picks lambda_m as "the biggest
+// range of the progress (embedding distance from language to motion)" (Appendix D): here the largest,
+// over motions, of the mean distance ||p - l^motion|| at the first frame of its training videos, so
+// that the well-posed progress runs from about 0 at the start of the longest-range motion to 1 at
+// the end of any motion, whatever the scale of the text embeddings.
 struct TrainedMpe {
   VictorMpe model;
   float progress_range = 36;
@@ -50,9 +52,16 @@ inline float progress_range(const VictorMpe& mpe, const Matrix& text, const Vide
   nn::Mat<float> f, m, p;
   VictorMpe::tape_type tape;
   mpe.forward(first, f, m, p, tape);
-  double sum = 0;
-  for (Eigen::Index i = 0; i < p.rows(); ++i) sum += (p.row(i) - text.row(label[std::size_t(i)])).norm();
-  return p.rows() > 0 ? float(sum / double(p.rows())) : 36.f;
+  std::vector<double> sum(std::size_t(text.rows()), 0.0), count(std::size_t(text.rows()), 0.0);
+  for (Eigen::Index i = 0; i < p.rows(); ++i) {
+    const auto mo = std::size_t(label[std::size_t(i)]);
+    sum[mo] += (p.row(i) - text.row(Eigen::Index(mo))).norm();
+    count[mo] += 1;
+  }
+  double range = 0;
+  for (std::size_t mo = 0; mo < sum.size(); ++mo)
+    if (count[mo] > 0) range = std::max(range, sum[mo] / count[mo]);
+  return range > 0 ? float(range) : 36.f;
 }
 
 // The toy task's knowledge from the offline decomposer over the paper-sim schema (§4.1).
