@@ -21,7 +21,7 @@ Model make_model(std::uint64_t seed, int hidden = 12) {
 
 std::vector<std::uint8_t> model_bytes(Model& m, const std::string& prefix = "mpe.") {
   safetensors::Writer w;
-  write_pixel_mpe(w, m, prefix);
+  write_mpe(w, m, prefix);
   return w.to_bytes();
 }
 
@@ -32,10 +32,10 @@ TEST_CASE("an MPE checkpoint rebuilds the same model, architecture included", "[
   const auto path = std::filesystem::temp_directory_path() / "victor_learn_checkpoint_test.safetensors";
   {
     safetensors::Writer w;
-    write_pixel_mpe(w, m, "mpe.");
+    write_mpe(w, m, "mpe.");
     w.save(path);
   }
-  const Model back = read_pixel_mpe(safetensors::open(path), "mpe.");
+  const Model back = read_mpe<PixelEncoder<float>>(safetensors::open(path), "mpe.");
   std::filesystem::remove(path);
   CHECK(back.encoder().config().input == 8);
   CHECK(back.encoder().config().hidden == std::vector<int>{12});
@@ -53,13 +53,14 @@ TEST_CASE("bad MPE checkpoints give clear errors", "[learn][checkpoint]") {
   Model m = make_model(1);
   SECTION("wrong names") {
     const auto f = safetensors::from_bytes(model_bytes(m, "other."), "renamed");
-    CHECK_THROWS_WITH(read_pixel_mpe(f, "mpe."), Catch::Contains("no metadata entry 'mpe.encoder'"));
+    CHECK_THROWS_WITH(read_mpe<PixelEncoder<float>>(f, "mpe."), Catch::Contains("'mpe.encoder_type' is missing"));
     safetensors::Writer w;
+    w.metadata("mpe.encoder_type", "pixel");
     w.metadata("mpe.encoder", to_json(m.encoder().config()).dump());
     w.metadata("mpe.heads", to_json(m.head_config()).dump());
     w.metadata("mpe.text_dim", "6");
     const auto g = safetensors::from_bytes(w.to_bytes(), "no tensors");
-    CHECK_THROWS_WITH(read_pixel_mpe(g, "mpe."), Catch::Contains("missing tensor 'mpe.encoder.0.weight'"));
+    CHECK_THROWS_WITH(read_mpe<PixelEncoder<float>>(g, "mpe."), Catch::Contains("missing tensor 'mpe.encoder.0.weight'"));
   }
   SECTION("wrong shapes") {
     Model wider = make_model(1, 13);
@@ -67,25 +68,28 @@ TEST_CASE("bad MPE checkpoints give clear errors", "[learn][checkpoint]") {
     nn::Parameters<float> params;
     wider.collect(params);
     nn::write_parameters(w, params, "mpe.");
+    w.metadata("mpe.encoder_type", "pixel");
     w.metadata("mpe.encoder", to_json(m.encoder().config()).dump());  // claims 12 hidden units
     w.metadata("mpe.heads", to_json(m.head_config()).dump());
     w.metadata("mpe.text_dim", "6");
     const auto f = safetensors::from_bytes(w.to_bytes(), "shapes");
-    CHECK_THROWS_WITH(read_pixel_mpe(f, "mpe."), Catch::Contains("mpe.encoder.0.weight") && Catch::Contains("[12, 192]"));
+    CHECK_THROWS_WITH(read_mpe<PixelEncoder<float>>(f, "mpe."), Catch::Contains("mpe.encoder.0.weight") && Catch::Contains("[12, 192]"));
   }
   SECTION("bad metadata") {
     for (auto [key, value] : {std::pair{"mpe.encoder", "{not json"}, {"mpe.encoder", "[1, 2]"},
                               {"mpe.encoder", R"({"input": "big", "hidden": [], "dim": 3, "activation": "relu"})"},
-                              {"mpe.heads", R"({"hidden": [], "activation": "swish"})"}, {"mpe.text_dim", "-4"},
+                              {"mpe.heads", R"({"hidden": [], "activation": "swish"})"}, {"mpe.text_dim", "-4"}, {"mpe.encoder_type", "conv"},
+                              {"mpe.heads", R"({"hidden": [0], "activation": "relu"})"},
                               {"mpe.encoder", R"({"input": 100000, "hidden": [], "dim": 3, "activation": "relu"})"}}) {
       INFO(key << " = " << value);
       safetensors::Writer w;
-      w.metadata("mpe.encoder", to_json(m.encoder().config()).dump());
+      w.metadata("mpe.encoder_type", "pixel");
+    w.metadata("mpe.encoder", to_json(m.encoder().config()).dump());
       w.metadata("mpe.heads", to_json(m.head_config()).dump());
       w.metadata("mpe.text_dim", "6");
       w.metadata(key, value);
       const auto f = safetensors::from_bytes(w.to_bytes(), "metadata");
-      CHECK_THROWS_AS(read_pixel_mpe(f, "mpe."), format_error);
+      CHECK_THROWS_AS(read_mpe<PixelEncoder<float>>(f, "mpe."), format_error);
     }
   }
   SECTION("truncated and garbage files") {
@@ -93,12 +97,12 @@ TEST_CASE("bad MPE checkpoints give clear errors", "[learn][checkpoint]") {
     for (std::size_t keep : {std::size_t(0), std::size_t(5), std::size_t(40), bytes.size() / 2, bytes.size() - 1}) {
       INFO("kept " << keep << " bytes");
       std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + std::ptrdiff_t(keep));
-      CHECK_THROWS_AS(read_pixel_mpe(safetensors::from_bytes(cut, "truncated"), "mpe."), error);
+      CHECK_THROWS_AS(read_mpe<PixelEncoder<float>>(safetensors::from_bytes(cut, "truncated"), "mpe."), error);
     }
     std::vector<std::uint8_t> garbage(4096);
     nn::Rng rng(3);
     for (auto& b : garbage) b = std::uint8_t(rng.index(256));
-    CHECK_THROWS_AS(read_pixel_mpe(safetensors::from_bytes(garbage, "garbage"), "mpe."), error);
+    CHECK_THROWS_AS(read_mpe<PixelEncoder<float>>(safetensors::from_bytes(garbage, "garbage"), "mpe."), error);
     CHECK_THROWS_AS(safetensors::open("/nonexistent/victor.safetensors"), io_error);
   }
 }

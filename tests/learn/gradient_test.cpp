@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include "gradient_check.hpp"
+#include "victor/encoders/conv_encoder.hpp"
 #include "victor/encoders/frozen.hpp"
 #include "victor/encoders/pixel_encoder.hpp"
 #include "victor/motion/losses.hpp"
@@ -34,7 +35,8 @@ struct Fixture {
 };
 
 template <class Model, class S>
-void check_gradients(Model& model, const S& sim, const MpeLossWeights& w) {
+// floor: the denominator's lower bound, for entries so small that finite differences only see rounding.
+void check_gradients(Model& model, const S& sim, const MpeLossWeights& w, double floor = 1e-7) {
   Fixture fx;
   nn::Parameters<double> params;
   model.collect(params);
@@ -51,7 +53,10 @@ void check_gradients(Model& model, const S& sim, const MpeLossWeights& w) {
   REQUIRE(L.total > 0);
   nn::zero_grad(params);
   model.backward(F, tape, dF, dM, dP);
-  CHECK(test::max_gradient_error(params, loss) < 1e-4);
+  std::string where;
+  const double err = test::max_gradient_error(params, loss, 1e-6, floor, &where);
+  INFO("worst: " << where);
+  CHECK(err < 1e-4);
 }
 
 const MpeLossWeights term_weights[] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}, {0.5, 2, 1.5}};
@@ -68,6 +73,17 @@ TEST_CASE("each MPE loss and L_total: analytic gradients of heads and pixel enco
     check_gradients(model, NegativeL2{}, w);
     check_gradients(model, Cosine{}, w);
   }
+}
+
+TEST_CASE("the convolutional encoder's im2col/col2im backward matches finite differences", "[learn][gradient]") {
+  for (const auto& w : {term_weights[0], term_weights[3]}) {
+    nn::Rng rng(6);
+    ConvEncoder<double> enc({.input = 7, .channels = {3, 4}, .kernel = 3, .stride = 2, .pad = 1, .hidden = {5}, .dim = 8}, rng);
+    MotionProgressModel<ConvEncoder<double>> model(enc, 6, {.hidden = {9}}, rng);
+    check_gradients(model, NegativeL2{}, w, 1e-5);  // many entries behind zero padding and ReLU are ~1e-7
+  }
+  nn::Rng rng(1);
+  CHECK_THROWS_AS(ConvEncoder<double>({.input = 2, .channels = {4}, .kernel = 5, .stride = 1, .pad = 0}, rng), shape_error);
 }
 
 TEST_CASE("a frozen encoder trains the heads only, with exact gradients", "[learn][gradient]") {

@@ -95,10 +95,10 @@ TEST_CASE("MPE training is reproducible bit for bit and resumes exactly from a c
   MpeTrainer tc(c, table, small_config(5, 6));
   tc.train(train.motion, train.arbitrary);
   safetensors::Writer w;
-  write_pixel_mpe(w, c, "mpe.");
+  write_mpe(w, c, "mpe.");
   tc.save_state(w, "mpe.");
   const auto file = safetensors::from_bytes(w.to_bytes(), "resume");
-  Model d = read_pixel_mpe(file, "mpe.");
+  Model d = read_mpe<PixelEncoder<float>>(file, "mpe.");
   MpeTrainer td(d, table, small_config(5, 12));
   td.load_state(file, "mpe.");
   CHECK(td.step_count() == 6);

@@ -10,7 +10,7 @@
 #include "dataset.hpp"
 #include "observation.hpp"
 #include "victor/encoders/hash_text_encoder.hpp"
-#include "victor/encoders/pixel_encoder.hpp"
+#include "victor/encoders/conv_encoder.hpp"
 #include "victor/knowledge/schema_json.hpp"
 #include "victor/motion/checkpoint.hpp"
 #include "victor/motion/evaluator.hpp"
@@ -21,13 +21,13 @@
 
 namespace victor::toyworld {
 
-using LearnedMpe = MotionProgressModel<PixelEncoder<float>>;
+using LearnedMpe = MotionProgressModel<ConvEncoder<float>>;
 using LearnedEvaluator = MotionProgressEvaluator<LearnedMpe, HashTextEncoder>;
 using LearnedVictor = RewardModel<ClassifierStates<>, ExactMatch, LearnedEvaluator, Hierarchical>;
 
 // Architecture and training defaults, sized to train on 2 cores in minutes.
 struct LearnedRewardSettings {
-  PixelEncoderConfig encoder{.input = 32, .hidden = {256}, .dim = 128};
+  ConvEncoderConfig encoder{.input = 64, .channels = {8, 16, 32}, .kernel = 4, .stride = 2, .pad = 1, .hidden = {}, .dim = 128};
   MpeHeadConfig heads{.hidden = {128}};
   HashTextEncoder text{};
   MpeTrainConfig mpe{.steps = 3000, .motion_videos = 32, .arbitrary_videos = 8, .adam = {.lr = 1e-3}};
@@ -83,7 +83,7 @@ struct LearnedReward {
     if (fmt == f.metadata().end() || fmt->second != "victor-learned-reward")
       throw format_error("checkpoint '" + path.string() + "': not a victor learned reward model (metadata 'format')");
     HashTextEncoder text = hash_text_encoder(f, "text_encoder");
-    LearnedMpe mpe = read_mpe<PixelEncoder<float>>(f, "mpe.");
+    LearnedMpe mpe = read_mpe<ConvEncoder<float>>(f, "mpe.");
     if (mpe.text_dim() != text.dim())
       throw format_error("checkpoint '" + path.string() + "': heads of width " + std::to_string(mpe.text_dim()) +
                          " but a text encoder of width " + std::to_string(text.dim()));

@@ -11,14 +11,13 @@ namespace victor::toyworld {
 namespace {
 
 int run(const std::vector<std::string>& argv) {
-  const cli::Args args(argv, {"--data", "--out", "--steps", "--state-steps", "--seed", "--resume", "--input", "--lr"},
+  const cli::Args args(argv, {"--data", "--out", "--steps", "--state-steps", "--seed", "--resume", "--lr"},
                        {"--no-tcn", "--no-mcn", "--no-lfcn"});
   const std::filesystem::path data_dir = args.required("--data"), out = args.required("--out");
   LearnedRewardSettings s;
   s.mpe.steps = args.number<long>("--steps", s.mpe.steps, 1, 10'000'000);
   s.state_train.steps = args.number<long>("--state-steps", s.state_train.steps, 0, 10'000'000);
   s.mpe.seed = s.state_train.seed = args.number<std::uint64_t>("--seed", 0, 0, ~std::uint64_t(0));
-  s.encoder.input = args.number<int>("--input", s.encoder.input, 4, 256);
   s.mpe.adam.lr = args.number<double>("--lr", s.mpe.adam.lr, 1e-7, 1.0);
   s.mpe.weights = {.tcn = args.flag("--no-tcn") ? 0.0 : 1.0, .mcn = args.flag("--no-mcn") ? 0.0 : 1.0,
                    .lfcn = args.flag("--no-lfcn") ? 0.0 : 1.0};
@@ -34,7 +33,7 @@ int run(const std::vector<std::string>& argv) {
   const auto resume = args.get("--resume");
   nn::Rng rng(s.mpe.seed * 7919 + 1);
   LearnedReward model = resume ? LearnedReward::load(*resume, *schema)
-                               : LearnedReward{s.text, LearnedMpe(PixelEncoder<float>(s.encoder, rng), s.text.dim(), s.heads, rng),
+                               : LearnedReward{s.text, LearnedMpe(ConvEncoder<float>(s.encoder, rng), s.text.dim(), s.heads, rng),
                                                StateClassifier<float>(*schema, s.text, s.states, rng)};
   MpeTrainer<LearnedMpe> trainer(model.mpe, motion_text_table(*schema, model.text), s.mpe, schema->motion_object);
   if (resume) {
@@ -63,5 +62,5 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(train_reward, {"train-reward", "train the MPE and the object-state classifier on motion videos",
                                        "--data DIR --out MODEL.safetensors [--steps N] [--state-steps N] [--seed S] "
-                                       "[--input PIXELS] [--lr LR] [--resume MODEL.safetensors] [--no-tcn] [--no-mcn] [--no-lfcn]",
+                                       "[--lr LR] [--resume MODEL.safetensors] [--no-tcn] [--no-mcn] [--no-lfcn]",
                                        victor::toyworld::run});

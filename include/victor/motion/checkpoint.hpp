@@ -3,9 +3,12 @@
 #pragma once
 
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
+#include "victor/encoders/conv_encoder.hpp"
 #include "victor/encoders/hash_text_encoder.hpp"
 #include "victor/encoders/pixel_encoder.hpp"
 #include "victor/io/safetensors.hpp"
@@ -28,12 +31,16 @@ inline std::string activation_name(nn::Activation a) {
 inline nlohmann::json to_json(const PixelEncoderConfig& c) {
   return {{"input", c.input}, {"hidden", c.hidden}, {"dim", c.dim}, {"activation", activation_name(c.activation)}};
 }
+inline nlohmann::json to_json(const ConvEncoderConfig& c) {
+  return {{"input", c.input}, {"channels", c.channels}, {"kernel", c.kernel}, {"stride", c.stride}, {"pad", c.pad},
+          {"hidden", c.hidden}, {"dim", c.dim}};
+}
 inline nlohmann::json to_json(const MpeHeadConfig& c) {
   return {{"hidden", c.hidden}, {"activation", activation_name(c.activation)}};
 }
 inline nlohmann::json to_json(const StateClassifierConfig& c) {
   return {{"crop", c.crop}, {"margin", c.margin}, {"encoder_hidden", c.encoder_hidden}, {"features", c.features},
-          {"relevance_hidden", c.relevance_hidden}};
+          {"relevance_hidden", c.relevance_hidden}, {"box_features", c.box_features}};
 }
 inline nlohmann::json to_json(const HashTextEncoder& t) {
   return {{"width", t.width}, {"scale", t.scale}, {"word_weight", t.word_weight}, {"bigram_weight", t.bigram_weight},
@@ -69,20 +76,51 @@ Config config_from(const safetensors::File& f, const std::string& key, Fn&& fill
     fill(j, c);
   } catch (const nlohmann::json::exception& e) {
     throw format_error("checkpoint '" + f.label() + "': metadata '" + key + "': " + e.what());
-  } catch (const parse_error& e) {
+  } catch (const error& e) {
     throw format_error("checkpoint '" + f.label() + "': metadata '" + key + "': " + e.what());
   }
   return c;
 }
 
-inline PixelEncoderConfig pixel_encoder_config(const safetensors::File& f, const std::string& key) {
-  return config_from<PixelEncoderConfig>(f, key, [](const nlohmann::json& j, PixelEncoderConfig& c) {
+// The encoders a checkpoint can rebuild, by the name stored in "<prefix>encoder_type".
+inline std::string encoder_type(const PixelEncoderConfig&) { return "pixel"; }
+inline std::string encoder_type(const ConvEncoderConfig&) { return "conv"; }
+
+inline void check_input_size(const safetensors::File& f, const std::string& key, int input) {
+  if (input <= 0 || input > 1024)
+    throw format_error("checkpoint '" + f.label() + "': metadata '" + key + "': input size " + std::to_string(input) +
+                       " is outside [1, 1024]");
+}
+
+inline void read_config(const safetensors::File& f, const std::string& key, PixelEncoderConfig& out) {
+  out = config_from<PixelEncoderConfig>(f, key, [](const nlohmann::json& j, PixelEncoderConfig& c) {
     c.input = j.at("input");
     c.hidden = j.at("hidden").get<std::vector<int>>();
     c.dim = j.at("dim");
     c.activation = nn::parse_activation(j.at("activation").get<std::string>());
   });
+  check_input_size(f, key, out.input);
+  check_widths(f, key, out.hidden);
+  check_widths(f, key, {out.dim});
 }
+inline void read_config(const safetensors::File& f, const std::string& key, ConvEncoderConfig& out) {
+  out = config_from<ConvEncoderConfig>(f, key, [](const nlohmann::json& j, ConvEncoderConfig& c) {
+    c.input = j.at("input");
+    c.channels = j.at("channels").get<std::vector<int>>();
+    c.kernel = j.at("kernel");
+    c.stride = j.at("stride");
+    c.pad = j.at("pad");
+    c.hidden = j.at("hidden").get<std::vector<int>>();
+    c.dim = j.at("dim");
+  });
+  check_input_size(f, key, out.input);
+  check_widths(f, key, out.channels);
+  check_widths(f, key, out.hidden);
+  check_widths(f, key, {out.dim});
+  if (out.kernel <= 0 || out.kernel > 15 || out.stride <= 0 || out.stride > 15 || out.pad < 0 || out.pad >= out.kernel)
+    throw format_error("checkpoint '" + f.label() + "': metadata '" + key + "': implausible kernel/stride/padding");
+}
+
 inline MpeHeadConfig head_config(const safetensors::File& f, const std::string& key) {
   return config_from<MpeHeadConfig>(f, key, [](const nlohmann::json& j, MpeHeadConfig& c) {
     c.hidden = j.at("hidden").get<std::vector<int>>();
@@ -96,6 +134,7 @@ inline StateClassifierConfig state_classifier_config(const safetensors::File& f,
     c.encoder_hidden = j.at("encoder_hidden").get<std::vector<int>>();
     c.features = j.at("features");
     c.relevance_hidden = j.at("relevance_hidden").get<std::vector<int>>();
+    c.box_features = j.at("box_features");
   });
 }
 inline HashTextEncoder hash_text_encoder(const safetensors::File& f, const std::string& key) {
@@ -106,13 +145,15 @@ inline HashTextEncoder hash_text_encoder(const safetensors::File& f, const std::
     t.bigram_weight = j.at("bigram_weight");
     t.sentence_weight = j.at("sentence_weight");
     t.seed = j.at("seed");
+    if (t.width == 0 || t.width > 1 << 16) throw format_error("width " + std::to_string(t.width) + " is outside [1, 65536]");
   });
 }
 
-// The MPE with a pixel encoder: architecture under "<prefix>encoder"/"<prefix>heads"/"<prefix>text_dim"
-// metadata and parameters under the prefix.
-inline void write_pixel_mpe(safetensors::Writer& w, MotionProgressModel<PixelEncoder<float>>& model,
-                            const std::string& prefix) {
+// The MPE: its encoder's type and architecture under "<prefix>encoder_type"/"<prefix>encoder", the heads under
+// "<prefix>heads", the text width under "<prefix>text_dim", and the parameters under the prefix.
+template <class E>
+void write_mpe(safetensors::Writer& w, MotionProgressModel<E>& model, const std::string& prefix) {
+  w.metadata(prefix + "encoder_type", encoder_type(model.encoder().config()));
   w.metadata(prefix + "encoder", to_json(model.encoder().config()).dump());
   w.metadata(prefix + "heads", to_json(model.head_config()).dump());
   w.metadata(prefix + "text_dim", std::to_string(model.text_dim()));
@@ -121,9 +162,18 @@ inline void write_pixel_mpe(safetensors::Writer& w, MotionProgressModel<PixelEnc
   nn::write_parameters(w, params, prefix);
 }
 
-inline MotionProgressModel<PixelEncoder<float>> read_pixel_mpe(const safetensors::File& f, const std::string& prefix) {
-  const auto enc = pixel_encoder_config(f, prefix + "encoder");
+template <class E>
+MotionProgressModel<E> read_mpe(const safetensors::File& f, const std::string& prefix) {
+  std::remove_cvref_t<decltype(std::declval<E>().config())> enc;
+  const std::string want = encoder_type(enc);
+  const auto type = f.metadata().find(prefix + "encoder_type");
+  if (type == f.metadata().end() || type->second != want)
+    throw format_error("checkpoint '" + f.label() + "': metadata '" + prefix + "encoder_type' is " +
+                       (type == f.metadata().end() ? std::string("missing") : "\"" + type->second + "\"") +
+                       ", expected \"" + want + "\"");
+  read_config(f, prefix + "encoder", enc);
   const auto heads = head_config(f, prefix + "heads");
+  check_widths(f, prefix + "heads", heads.hidden);
   const auto it = f.metadata().find(prefix + "text_dim");
   if (it == f.metadata().end()) throw format_error("checkpoint '" + f.label() + "': no metadata entry '" + prefix + "text_dim'");
   int text_dim = 0;
@@ -134,14 +184,8 @@ inline MotionProgressModel<PixelEncoder<float>> read_pixel_mpe(const safetensors
   if (text_dim <= 0 || text_dim > 1 << 16)
     throw format_error("checkpoint '" + f.label() + "': metadata '" + prefix + "text_dim' is \"" + it->second +
                        "\", expected a positive width");
-  if (enc.input <= 0 || enc.input > 1024)
-    throw format_error("checkpoint '" + f.label() + "': metadata '" + prefix + "encoder': input size " +
-                       std::to_string(enc.input) + " is outside [1, 1024]");
-  check_widths(f, prefix + "encoder", enc.hidden);
-  check_widths(f, prefix + "encoder", {enc.dim});
-  check_widths(f, prefix + "heads", heads.hidden);
   nn::Rng rng(0);
-  MotionProgressModel<PixelEncoder<float>> model(PixelEncoder<float>(enc, rng), std::size_t(text_dim), heads, rng);
+  MotionProgressModel<E> model(E(enc, rng), std::size_t(text_dim), heads, rng);
   nn::Parameters<float> params;
   model.collect(params);
   nn::read_parameters(f, params, prefix);

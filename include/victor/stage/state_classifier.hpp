@@ -25,6 +25,9 @@ struct StateClassifierConfig {
   std::vector<int> encoder_hidden{64};
   int features = 32;  // width of the crop features
   std::vector<int> relevance_hidden{64};
+  // Beyond the paper: also feed the box's corners (relative to the frame) to the relevance MLP, since
+  // resizing a crop hides its size, e.g. how far a drawer sticks out.
+  bool box_features = true;
 };
 
 // One labelled crop: object `object` of `frame` lies in `box` and is in state `state`.
@@ -59,7 +62,7 @@ class StateClassifier {
       text.encode(o.states, e);
       state_text_.push_back(e.template cast<T>());
     }
-    std::vector<int> widths{config_.features + int(text.dim())};
+    std::vector<int> widths{config_.features + geometry_width() + int(text.dim())};
     widths.insert(widths.end(), config_.relevance_hidden.begin(), config_.relevance_hidden.end());
     widths.push_back(1);
     relevance_ = nn::Mlp<T>(widths, nn::Activation::relu, rng);
@@ -86,13 +89,17 @@ class StateClassifier {
       rows += int(state_count(x.object));
     }
     encoder_.forward_pixels(ws.pixels, ws.features, ws.encoder);
-    const Eigen::Index fw = ws.features.cols(), tw = state_text_.front().cols();
-    ws.input.resize(rows, fw + tw);
+    const Eigen::Index fw = ws.features.cols(), gw = geometry_width(), tw = state_text_.front().cols();
+    ws.input.resize(rows, fw + gw + tw);
     for (std::size_t s = 0; s < samples.size(); ++s) {
-      const auto& text = state_text_[std::size_t(samples[s].object)];
+      const auto& x = samples[s];
+      const auto& text = state_text_[std::size_t(x.object)];
+      const float w = float(x.frame.width), h = float(x.frame.height);
       for (Eigen::Index k = 0; k < text.rows(); ++k) {
-        ws.input.row(ws.first[s] + k).head(fw) = ws.features.row(Eigen::Index(s));
-        ws.input.row(ws.first[s] + k).tail(tw) = text.row(k);
+        auto row = ws.input.row(ws.first[s] + k);
+        row.head(fw) = ws.features.row(Eigen::Index(s));
+        if (gw) row.segment(fw, 4) << T(x.box.x0 / w - 0.5f), T(x.box.y0 / h - 0.5f), T(x.box.x1 / w - 0.5f), T(x.box.y1 / h - 0.5f);
+        row.tail(tw) = text.row(k);
       }
     }
     relevance_.forward(ws.input, ws.logits, ws.relevance);
@@ -135,6 +142,8 @@ class StateClassifier {
   }
 
  private:
+  int geometry_width() const { return config_.box_features ? 4 : 0; }
+
   StateClassifierConfig config_;
   PixelEncoder<T> encoder_;
   nn::Mlp<T> relevance_;

@@ -1,0 +1,103 @@
+// Learned components: one MPE training step (B = 32 motion + N = 8 arbitrary triplets, 64x64 frames) and
+// MPE inference / object-state estimation for a batch of environments, at the train-reward defaults.
+#include <benchmark/benchmark.h>
+
+#include "victor/encoders/hash_text_encoder.hpp"
+#include "victor/encoders/pixel_encoder.hpp"
+#include "victor/motion/evaluator.hpp"
+#include "victor/motion/mpe_model.hpp"
+#include "victor/motion/trainer.hpp"
+#include "victor/stage/classifier_states.hpp"
+
+namespace {
+
+using namespace victor;
+using Model = MotionProgressModel<PixelEncoder<float>>;
+
+struct Frames {
+  std::vector<Image> images;
+  std::vector<TrainingVideo> motion, arbitrary;
+  explicit Frames(int videos) {
+    nn::Rng rng(1);
+    images.reserve(std::size_t(videos) * 12);
+    for (int v = 0; v < videos; ++v) {
+      TrainingVideo t;
+      t.motion = v % 15;
+      for (int f = 0; f < 12; ++f) {
+        images.emplace_back(64, 64);
+        for (auto& p : images.back().pixels) p = std::uint8_t(rng.index(256));
+        t.frames.push_back(images.back().view());
+        ObjectStates s(4);
+        for (int c = 0; c < 4; ++c) s[c] = 0;
+        t.states.push_back(s);
+        ObjectBoxes b;
+        b.count = 4;
+        for (int c = 0; c < 4; ++c) b.box[c] = {float(4 * c), 10, float(4 * c + 20), 30}, b.present[c] = true;
+        t.boxes.push_back(b);
+      }
+      (v % 5 == 4 ? arbitrary : motion).push_back(std::move(t));
+    }
+  }
+};
+
+Model default_model(std::size_t text_dim) {
+  nn::Rng rng(0);
+  return Model(PixelEncoder<float>({.input = 32, .hidden = {256}, .dim = 128}, rng), text_dim, {.hidden = {128}}, rng);
+}
+
+void BM_mpe_train_step(benchmark::State& state) {
+  const Frames data(40);
+  const HashTextEncoder text;
+  Matrix table(16, Eigen::Index(text.dim()));
+  table.setRandom();
+  Model model = default_model(text.dim());
+  MpeTrainer trainer(model, table, {.steps = 1 << 30});
+  for (auto _ : state) benchmark::DoNotOptimize(trainer.step(data.motion, data.arbitrary).total);
+  state.SetItemsProcessed(state.iterations() * 120);  // frames per step
+}
+BENCHMARK(BM_mpe_train_step)->Unit(benchmark::kMillisecond);
+
+void BM_mpe_evaluate(benchmark::State& state) {
+  const Frames data(8);
+  const HashTextEncoder text;
+  const MotionProgressEvaluator<Model, HashTextEncoder> evaluator(default_model(text.dim()), text);
+  auto schema = std::make_shared<Schema>();
+  schema->motions = {"reach the blue block", "lift the grasped blue block"};
+  TaskKnowledge k;
+  k.schema = schema;
+  k.stages.push_back({"pick", 0, ObjectStates(1), {0, 1}});
+  const auto cache = evaluator.prepare(k);
+  const auto n = std::size_t(state.range(0));
+  auto ws = evaluator.make_workspace(cache, n);
+  std::vector<Observation> obs(n);
+  for (std::size_t i = 0; i < n; ++i) obs[i].frame = data.images[i % data.images.size()].view();
+  std::vector<StageIndex> stages(n, 0);
+  std::vector<MotionEstimate> out(n);
+  for (auto _ : state) {
+    evaluator.evaluate(cache, obs, stages, out, ws);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(n));
+}
+BENCHMARK(BM_mpe_evaluate)->Arg(1)->Arg(64)->Unit(benchmark::kMicrosecond);
+
+void BM_classifier_states(benchmark::State& state) {
+  const Frames data(8);
+  auto schema = std::make_shared<Schema>();
+  for (const char* o : {"drawer", "box", "light", "blue_block"}) schema->objects.push_back({o, {"closed", "open"}, {}, 0});
+  nn::Rng rng(0);
+  const ClassifierStates<> states(StateClassifier<float>(*schema, HashTextEncoder{}, {}, rng));
+  const auto n = std::size_t(state.range(0));
+  auto ws = states.make_workspace(*schema, n);
+  std::vector<Observation> obs(n);
+  for (std::size_t i = 0; i < n; ++i) obs[i].frame = data.images[i].view(), obs[i].boxes = &data.motion[0].boxes[0];
+  std::vector<ObjectStates> out(n);
+  for (auto _ : state) {
+    states.estimate(obs, out, ws);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(n));
+}
+BENCHMARK(BM_classifier_states)->Arg(1)->Arg(64)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
