@@ -2,11 +2,13 @@
 #pragma once
 
 #include "victor/concepts.hpp"
+#include "victor/encoders.hpp"
 #include "victor/error.hpp"
 #include "victor/image.hpp"
+#include "victor/io.hpp"
 #include "victor/knowledge.hpp"
-#include "victor/motion/confidence.hpp"
-#include "victor/motion/oracle_evaluator.hpp"
+#include "victor/motion.hpp"
+#include "victor/nn.hpp"
 #include "victor/observation.hpp"
 #include "victor/reward.hpp"
 #include "victor/similarity.hpp"

@@ -1,0 +1,14 @@
+// Motion and progress (§4.3): confidence rules, the oracle evaluator, and the learned Motion Progress
+// Evaluator with its heads, losses, trainer and checkpoints.
+#pragma once
+
+#include "victor/motion/checkpoint.hpp"
+#include "victor/motion/confidence.hpp"
+#include "victor/motion/evaluator.hpp"
+#include "victor/motion/losses.hpp"
+#include "victor/motion/mpe_model.hpp"
+#include "victor/motion/oracle_evaluator.hpp"
+#include "victor/motion/progress.hpp"
+#include "victor/motion/text_table.hpp"
+#include "victor/motion/trainer.hpp"
+#include "victor/motion/training_video.hpp"
