@@ -39,7 +39,7 @@ class DistanceReward final : public rl::RewardFunction {
 
 struct ReachRun {
   double success = 0;
-  std::vector<double> curve;
+  std::vector<double> curve, returns;
 };
 
 ReachRun train_reach(std::uint64_t seed, long steps) {
@@ -53,7 +53,10 @@ ReachRun train_reach(std::uint64_t seed, long steps) {
   config.minibatch = 256;
   rl::Ppo ppo(config, env.obs_dim(), env.actions(), seed);
   ReachRun run;
-  ppo.train(env, steps, [&](const rl::PpoProgress& p) { run.curve.push_back(p.success_rate); });
+  ppo.train(env, steps, [&](const rl::PpoProgress& p) {
+    run.curve.push_back(p.success_rate);
+    run.returns.push_back(p.mean_raw_return);
+  });
   rl::TaskEnv eval({.task = reach, .envs = 50, .seed = seed + 99}, std::make_shared<rl::SparseReward>());
   run.success = ppo.evaluate(eval, false);
   return run;
@@ -70,8 +73,9 @@ TEST_CASE("PPO learns to reach the blue block from a dense reward", "[ppo]") {
 TEST_CASE("a PPO run is reproduced exactly by its seed", "[ppo]") {
   const ReachRun a = train_reach(5, 2048), b = train_reach(5, 2048), c = train_reach(6, 2048);
   CHECK(a.curve == b.curve);
+  CHECK(a.returns == b.returns);
   CHECK(a.success == b.success);
-  CHECK(a.curve != c.curve);
+  CHECK(a.returns != c.returns);
 }
 
 TEST_CASE("an untrained policy rarely reaches the block by chance", "[ppo]") {
