@@ -56,7 +56,9 @@ std::size_t write_rollout_pngs(const Rollout& r, const Renderer& renderer, std::
 
   const int n = renderer.width(), fh = renderer.height(), gap = 6, margin = 12, label_h = 26, caption_h = 16;
   const int row_h = label_h + fh + caption_h + gap;
-  Image sheet(std::max(2 * margin + per_row * (n + gap), 720), margin + 40 + int(segments.size()) * row_h + margin, 3);
+  const int title_w = 2 * stb_easy_font_width(const_cast<char*>(std::string(title).c_str()));
+  Image sheet(std::max({2 * margin + per_row * (n + gap), 2 * margin + title_w, 720}),
+              margin + 40 + int(segments.size()) * row_h + margin, 3);
   std::fill(sheet.pixels.begin(), sheet.pixels.end(), std::uint8_t(250));
   const Rgb ink{20, 20, 30}, grey{90, 90, 100};
   draw_text(sheet, margin, margin, std::string(title), 2, ink);
