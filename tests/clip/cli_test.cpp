@@ -32,13 +32,19 @@ std::string quote(const std::string& s) {
   return q + "'";
 }
 
+// A directory of this run's files, removed at exit.
+struct ScratchDir {
+  fs::path path = fs::temp_directory_path() / ("victor-clip-cli-" + std::to_string(::getpid()));
+  ScratchDir() { fs::create_directories(path); }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
 const fs::path& scratch_dir() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("victor-clip-cli-" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+  static const ScratchDir dir;
+  return dir.path;
 }
 
 Run run(const std::vector<std::string>& args) {
