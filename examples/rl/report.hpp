@@ -214,15 +214,15 @@ inline void write_potential_figures(const std::filesystem::path& dir, const Rewa
     break;
   }
 
-  // Correct: the expert of "open the drawer then open the light"; incorrect: the same motions in the
-  // other order (light first), under the same instruction.
+  // Correct: the expert of "open the drawer then open the light"; incorrect: the light first and then
+  // the box instead of the drawer, under the same instruction (the goal is never reached).
   const int task = tw::task_index("open the drawer then open the light");
   tw::World start;
   start.reset(tw::task(task).initial, 99);
-  const std::vector<tw::Motion> wrong = {tw::Motion::push_button, tw::Motion::reach_closed_drawer_holder, tw::Motion::pull_drawer};
+  const std::vector<tw::Motion> wrong = {tw::Motion::push_button, tw::Motion::reach_box_holder_back, tw::Motion::slide_box_forward};
   plot::Figure c{"Correct and incorrect videos for \"open the drawer then open the light\"", {}, 2};
   c.charts.push_back(potential_chart("correct video", tw::run_task(task, 99).frames, task, zoo, rewards));
-  c.charts.push_back(potential_chart("incorrect video (light first)", tw::run_motions(start, wrong, 99).frames, task, zoo, rewards));
+  c.charts.push_back(potential_chart("incorrect video (light, then the box)", tw::run_motions(start, wrong, 99).frames, task, zoo, rewards));
   plot::write_figure_png((dir / "potential_correct_incorrect.png").string(), c);
 }
 
