@@ -20,6 +20,14 @@ int run(const std::string& args) {
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
+// The scratch directory of this process, removed when the tests end.
+struct ScratchCleanup {
+  ~ScratchCleanup() {
+    std::error_code ec;
+    fs::remove_all(fs::temp_directory_path() / ("victor-toyworld-cli-" + std::to_string(::getpid())), ec);
+  }
+} scratch_cleanup;
+
 fs::path scratch(const std::string& name) {
   return fs::temp_directory_path() / ("victor-toyworld-cli-" + std::to_string(::getpid())) / name;
 }

@@ -21,6 +21,14 @@ using namespace victor::toyworld;
 namespace fs = std::filesystem;
 
 namespace {
+// The scratch directory of this process, removed when the tests end.
+struct ScratchCleanup {
+  ~ScratchCleanup() {
+    std::error_code ec;
+    fs::remove_all(fs::temp_directory_path() / ("victor-toyworld-test-" + std::to_string(::getpid())), ec);
+  }
+} scratch_cleanup;
+
 fs::path scratch(const std::string& name) {
   const fs::path p = fs::temp_directory_path() / ("victor-toyworld-test-" + std::to_string(::getpid())) / name;
   fs::create_directories(p.parent_path());
