@@ -178,6 +178,7 @@ inline plot::Chart potential_chart(const std::string& title, const std::vector<t
   c.title = title;
   c.x_label = "frame";
   c.y_label = "potential (scaled)";
+  c.y_min = -0.05, c.y_max = 1.05;  // every reward function's potential spans [0, 1] over the task
   for (const auto& name : rewards) {
     if (name == "sparse") continue;
     const auto reward = zoo.make(name, task);
@@ -204,14 +205,17 @@ inline void write_potential_figures(const std::filesystem::path& dir, const Rewa
   plot::write_figure_png((dir / "potential_tasks.png").string(), f);
 
   const int misordered_task = tw::task_index("open the light then open the drawer then reach the blue block");
-  for (const auto& c : tw::misordered_cases()) {
-    if (c.task != misordered_task) continue;
+  const auto cases = tw::misordered_cases();
+  const tw::MisorderedCase* latest = nullptr;  // the paper's case: the last stage, "reach the blue block"
+  for (const auto& c : cases)
+    if (c.task == misordered_task && (!latest || c.stage > latest->stage)) latest = &c;
+  if (latest) {
+    const tw::MisorderedCase& c = *latest;
     plot::Figure m{"Misordered action (Appendix B.1)", {}, 1, 800, 500};
     m.charts.push_back(potential_chart("instruction: " + std::string(tw::task_names[std::size_t(c.task)]) + "; video: " +
                                            std::string(tw::task(c.task).stages[std::size_t(c.stage)].name),
                                        tw::run_misordered(c, 777).frames, c.task, zoo, rewards));
     plot::write_figure_png((dir / "potential_misordered.png").string(), m);
-    break;
   }
 
   // Correct: the expert of "open the drawer then open the light"; incorrect: the light first and then
