@@ -4,6 +4,8 @@
 
 #include <victor/knowledge.hpp>
 
+#include "support/paper_tasks.hpp"
+
 using namespace victor;
 using Catch::Matchers::Contains;
 
@@ -28,30 +30,12 @@ std::string error_of(const std::string& instruction, ObjectStates initial = {}) 
 
 TEST_CASE("the 11 simulated tasks decompose into the stages and motion counts of Tables 1 and 2", "[decomposer]") {
   const auto s = schemas::paper_sim();
-  ObjectStates drawer_open = s->default_states();
-  drawer_open[s->object_index("drawer")] = s->state_index(s->object_index("drawer"), "The drawer is open");
-  struct Case {
-    const char* task;
-    std::size_t stages, motions;
-    bool drawer_open = false;
-  };
-  const Case cases[] = {{"reach the blue block", 1, 1},
-                        {"pick the blue block", 1, 2},
-                        {"move the blue block to the drawer", 1, 4, true},
-                        {"open the box", 1, 2},
-                        {"open the drawer", 1, 2},
-                        {"open the drawer then open the light", 2, 3},
-                        {"open the box then pick the blue block", 2, 4},
-                        {"open the drawer then move the blue block to the drawer", 2, 6},
-                        {"open the light then open the drawer then reach the blue block", 3, 4},
-                        {"open the box then open the light then pick the blue block", 3, 5},
-                        {"open the box then open the light then open the drawer then reach the blue block", 4, 6}};
-  for (const auto& c : cases) {
-    INFO(c.task);
-    const auto k = decompose(s, c.task, c.drawer_open ? drawer_open : ObjectStates{});
+  for (const auto& c : test::paper_tasks) {
+    INFO(c.instruction);
+    const auto k = decompose(s, c.instruction, test::initial_states(*s, c));
     CHECK(k.stage_count() == c.stages);
     CHECK(k.total_motions() == c.motions);
-    CHECK(k.instruction == c.task);
+    CHECK(k.instruction == c.instruction);
     // Each stage starts where the previous one's effects left the world.
     for (std::size_t i = 1; i < k.stages.size(); ++i) CHECK_FALSE(k.stages[i].environment == k.stages[0].environment);
   }

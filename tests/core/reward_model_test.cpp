@@ -11,6 +11,7 @@
 #include <victor/victor.hpp>
 
 #include "common/oracle_episode.hpp"
+#include "support/paper_tasks.hpp"
 
 using namespace victor;
 
@@ -35,17 +36,6 @@ void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace {
 
-const char* const sim_tasks[] = {"reach the blue block",
-                                 "pick the blue block",
-                                 "open the box",
-                                 "open the drawer",
-                                 "open the drawer then open the light",
-                                 "open the box then pick the blue block",
-                                 "open the drawer then move the blue block to the drawer",
-                                 "open the light then open the drawer then reach the blue block",
-                                 "open the box then open the light then pick the blue block",
-                                 "open the box then open the light then open the drawer then reach the blue block"};
-
 std::vector<StepInfo> run(const OracleVictor& model, const TaskKnowledge& k,
                           const std::vector<examples::OracleFrame>& frames) {
   auto episode = model.begin(k);
@@ -66,9 +56,10 @@ struct NanEvaluator : OracleMotionEvaluator {
 
 TEST_CASE("along an oracle episode phi never decreases and ends at its maximum", "[reward][property]") {
   const OracleVictor model;
-  for (const char* task : sim_tasks) {
-    INFO(task);
-    const auto k = decompose(schemas::paper_sim(), task);
+  const auto s = schemas::paper_sim();
+  for (const auto& task : test::paper_tasks) {
+    INFO(task.instruction);
+    const auto k = decompose(s, task.instruction, test::initial_states(*s, task));
     const auto frames = examples::oracle_episode(k, 5);
     const auto steps = run(model, k, frames);
     CHECK(steps.front().reward == 0.0f);
