@@ -1,7 +1,8 @@
 // The CLIP forward pass allocates nothing in steady state: a counting global operator new (this TU
 // replaces it for the whole test binary, counting only while a test asks) sees no allocation on the second
 // call with the same batch size, with both threads engaged. Eigen allocates with malloc, not operator new,
-// so without a sanitizer (which owns malloc) malloc, calloc and realloc are counted too.
+// so malloc, calloc and realloc are counted too. Under AddressSanitizer, which owns both, nothing is
+// replaced and the test only runs the passes (for memory errors).
 #include <catch2/catch.hpp>
 
 #include <atomic>
@@ -39,7 +40,8 @@ long allocations_during(const F& f) {
 }
 }  // namespace
 
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#if !defined(__SANITIZE_ADDRESS__)
+#define VICTOR_COUNTING_ALLOCATIONS 1
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -57,7 +59,6 @@ void* realloc(void* p, std::size_t n) {
   return __libc_realloc(p, n);
 }
 }
-#endif
 
 void* operator new(std::size_t n) { return counted(n, 0); }
 void* operator new[](std::size_t n) { return counted(n, 0); }
@@ -71,6 +72,9 @@ void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#else
+#define VICTOR_COUNTING_ALLOCATIONS 0
+#endif
 
 using namespace victor;
 using namespace victor::clip;
@@ -90,7 +94,9 @@ TEST_CASE("a second forward pass with the same batch size allocates nothing", "[
   }
   Workspace ws;
   Matrix image, text;
-  CHECK(allocations_during([&] { model.vision.encode(pixels, batch, image, ws); }) > 0);  // the counter works
+  if (!VICTOR_COUNTING_ALLOCATIONS) WARN("AddressSanitizer owns the allocator: allocations are not counted");
+  const bool counted = VICTOR_COUNTING_ALLOCATIONS;
+  CHECK((allocations_during([&] { model.vision.encode(pixels, batch, image, ws); }) > 0) == counted);  // the counter works
   CHECK(allocations_during([&] { model.vision.encode(pixels, batch, image, ws); }) == 0);
   model.text.encode(ids, batch, text, ws);
   CHECK(allocations_during([&] { model.text.encode(ids, batch, text, ws); }) == 0);
