@@ -95,13 +95,11 @@ class TextEncoder {
 
   void encode(std::span<const std::string> texts, Matrix& out) const {
     thread_local Workspace ws;
-    thread_local std::vector<std::int32_t> ids;
+    thread_local std::vector<int> ids;  // int is the tokenizer's and the tower's std::int32_t
     const std::size_t context = std::size_t(tower_.config().context);
-    ids.assign(texts.size() * context, 0);
-    for (std::size_t i = 0; i < texts.size(); ++i) {
-      const std::vector<int> row = tokenizer_.tokenize(texts[i], context);
-      std::copy(row.begin(), row.end(), ids.begin() + std::ptrdiff_t(i * context));
-    }
+    ids.resize(texts.size() * context);
+    for (std::size_t i = 0; i < texts.size(); ++i)
+      tokenizer_.tokenize_into(texts[i], std::span<int>(ids.data() + i * context, context));
     tower_.encode(ids, Eigen::Index(texts.size()), out, ws);
     if (normalize_) normalize_rows(out);
   }
