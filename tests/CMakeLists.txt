@@ -36,7 +36,7 @@ victor_test_area(core TOOLS victor-task)
 victor_test_area(clip TOOLS victor-clip)
 victor_test_area(toyworld LIBRARIES victor_toyworld TOOLS victor-toyworld)
 victor_test_area(learn LIBRARIES victor_toyworld TOOLS victor-toyworld)
-victor_test_area(rl LIBRARIES victor_toyworld TOOLS victor-toyworld)
+victor_test_area(rl LIBRARIES victor_toyworld victor_rl TOOLS victor-toyworld)
 
 include(packaging.cmake)
 include(headers.cmake)

@@ -10,16 +10,3 @@ target_link_libraries(victor_toyworld PUBLIC victor::victor)
 file(GLOB victor_toyworld_cli CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp")
 add_executable(victor-toyworld ${victor_toyworld_cli})
 target_link_libraries(victor-toyworld PRIVATE victor_toyworld)
-
-# Once every directory is configured: the toy-world tests run the command (and need it built), and
-# the benchmarks' toyworld_bench.cpp links the library.
-function(victor_toyworld_link_consumers)
-  if(TARGET victor-tests-toyworld)
-    add_dependencies(victor-tests-toyworld victor-toyworld)
-    target_compile_definitions(victor-tests-toyworld PRIVATE VICTOR_TOYWORLD_EXE="$<TARGET_FILE:victor-toyworld>")
-  endif()
-  if(TARGET victor-bench)
-    target_link_libraries(victor-bench PRIVATE victor_toyworld)
-  endif()
-endfunction()
-cmake_language(DEFER DIRECTORY "${PROJECT_SOURCE_DIR}" CALL victor_toyworld_link_consumers)

@@ -22,7 +22,7 @@ namespace tw = victor::toyworld;
 namespace {
 
 int run_command(const std::string& args) {
-  const std::string cmd = std::string(VICTOR_TOYWORLD_EXE) + " " + args + " > /dev/null 2>&1";
+  const std::string cmd = std::string(VICTOR_TOYWORLD_CLI) + " " + args + " > /dev/null 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }

@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 
 namespace {
 int run(const std::string& args) {
-  const std::string cmd = std::string(VICTOR_TOYWORLD_EXE) + " " + args + " >/dev/null 2>&1";
+  const std::string cmd = std::string(VICTOR_TOYWORLD_CLI) + " " + args + " >/dev/null 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
