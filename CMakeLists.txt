@@ -1,6 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(victor VERSION 0.1.0 DESCRIPTION "Hierarchical vision-instruction correlation rewards (VICtoR, ICLR 2025)" LANGUAGES CXX)
 
+include(GNUInstallDirs)
 include(cmake/dependencies.cmake)
 
 # The library: header-only; its dependencies travel with the INTERFACE target.

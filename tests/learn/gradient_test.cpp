@@ -54,7 +54,7 @@ void check_gradients(Model& model, const S& sim, const MpeLossWeights& w, double
   nn::zero_grad(params);
   model.backward(F, tape, dF, dM, dP);
   std::string where;
-  const double err = test::max_gradient_error(params, loss, 1e-6, floor, &where);
+  const double err = test::max_gradient_error(params, loss, 1e-5, floor, &where);
   INFO("worst: " << where);
   CHECK(err < 1e-4);
 }
