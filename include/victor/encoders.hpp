@@ -3,6 +3,7 @@
 #pragma once
 
 #include "victor/encoders/clip.hpp"
+#include "victor/encoders/conv_encoder.hpp"
 #include "victor/encoders/frozen.hpp"
 #include "victor/encoders/hash_text_encoder.hpp"
 #include "victor/encoders/pixel_encoder.hpp"
