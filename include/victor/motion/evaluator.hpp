@@ -13,6 +13,7 @@
 #include "victor/motion/confidence.hpp"
 #include "victor/motion/progress.hpp"
 #include "victor/motion/text_table.hpp"
+#include "victor/nn/parameter.hpp"
 #include "victor/similarity/negative_l2.hpp"
 
 namespace victor {
