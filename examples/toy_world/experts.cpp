@@ -124,6 +124,10 @@ World random_start(Motion m, std::uint64_t seed) {
   for (int attempt = 0; attempt < 50; ++attempt) {
     World w;
     w.reset(random_states_for(m, rng), rng.next());
+    // The gripper starts anywhere in its workspace (which includes high and away), so that within a motion
+    // video only closing in on the target changes steadily, not merely the gripper's height.
+    const Vec3 lo = geom::gripper_lo, hi = geom::gripper_hi;
+    w.teleport_gripper({rng.uniform(lo.x, hi.x), rng.uniform(lo.y, hi.y), rng.uniform(0.05, hi.z)});
     const Rollout r = run_motions(w, chain, rng.next());
     if (r.success && can_start(m, r.frames.back())) return r.frames.back();
   }

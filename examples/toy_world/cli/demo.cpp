@@ -23,7 +23,7 @@ int run(const std::vector<std::string>& argv) {
   const tw::cli::Args a(argv, {"--out", "--steps-scale", "--threads", "--envs", "--eval-episodes", "--per-motion",
                                "--per-task", "--reward-steps", "--seed"});
   const std::filesystem::path out = a.get("--out").value_or("victor-demo");
-  const rl::ExperimentOptions options = rl::experiment_options(a, 1.0);
+  const rl::ExperimentOptions options = rl::experiment_options(a);
   Eigen::setNbThreads(1);
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };

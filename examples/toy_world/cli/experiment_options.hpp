@@ -17,10 +17,10 @@ struct ExperimentOptions {
 
 // The shared options, which a command must accept: --steps-scale --threads --envs --eval-episodes
 // --per-motion --per-task --reward-steps --seed.
-inline ExperimentOptions experiment_options(const toyworld::cli::Args& a, double default_scale = 0.5) {
+inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   ExperimentOptions o;
   const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
-  o.experiment.steps_scale = a.number("--steps-scale", default_scale, 1e-4, 100.0);
+  o.experiment.steps_scale = a.number("--steps-scale", 1.0, 1e-4, 100.0);  // Table 8's budgets
   o.experiment.threads = a.number("--threads", cores, 1, 256);
   o.experiment.envs = std::size_t(a.number("--envs", 16, 1, 1024));
   o.experiment.eval_episodes = a.number("--eval-episodes", 100, 1, 100000);
