@@ -93,19 +93,21 @@ bool World::block_accessible() const {
   return true;
 }
 
+// The engagement and grasp windows are wider than one discrete move (geom::step) on every axis, so a
+// policy moving in steps always has a cell inside them.
 bool World::engaged_handle() const {
   const Vec3 d = gripper_ - handle();
-  return closed_ && !holding_ && std::abs(d.x) < 0.05 && std::abs(d.y) < 0.035 && std::abs(d.z) < 0.04;
+  return closed_ && !holding_ && std::abs(d.x) < 0.06 && std::abs(d.y) < 0.05 && std::abs(d.z) < 0.05;
 }
 
 bool World::engaged_holder_back() const {
   const Vec3 d = gripper_ - holder();
-  return !holding_ && std::abs(d.x) < 0.05 && std::abs(d.z) < 0.04 && within(d.y, -0.09, -0.03);
+  return !holding_ && std::abs(d.x) < 0.06 && std::abs(d.z) < 0.05 && within(d.y, -0.10, -0.02);
 }
 
 bool World::engaged_holder_front() const {
   const Vec3 d = gripper_ - holder();
-  return !holding_ && std::abs(d.x) < 0.05 && std::abs(d.z) < 0.04 && within(d.y, 0.03, 0.09);
+  return !holding_ && std::abs(d.x) < 0.06 && std::abs(d.z) < 0.05 && within(d.y, 0.02, 0.10);
 }
 
 void World::apply(const Command& c) {
@@ -129,7 +131,7 @@ void World::apply(const Command& c) {
   if (c.grip == Grip::close && !closed_) {
     closed_ = true;
     const Vec3 d = gripper_ - block();
-    if (!holding_ && block_accessible() && std::abs(d.x) < 0.025 && std::abs(d.y) < 0.025 && std::abs(d.z) < 0.025) {
+    if (!holding_ && block_accessible() && std::abs(d.x) < 0.035 && std::abs(d.y) < 0.035 && std::abs(d.z) < 0.035) {
       block_ = block();
       holding_ = true;
     }
