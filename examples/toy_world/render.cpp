@@ -159,10 +159,11 @@ void Renderer::draw_scene(const World& w, Canvas& c) const {
   if (w.block_support() == state::on_table || w.holding())
     c.cuboid({{blk.x - h, blk.y - h, blk.z - h}, {blk.x + h, blk.y + h, blk.z + h}}, block_c);
 
-  // Gripper: arm from above, palm, and two fingers whose gap shows open, closed or holding.
+  // Gripper: arm from above, palm, and two fingers whose gap shows open, closed or holding. The open gap is
+  // wide enough that at 64x64 open fingers stand a pixel or more clear of a held block's, as a camera shows them.
   c.rect(c.u(g.x - 0.012), 0, c.u(g.x + 0.012), c.v(g.y, g.z + 0.07), arm);
-  c.cuboid({{g.x - 0.055, g.y - 0.02, g.z + 0.04}, {g.x + 0.055, g.y + 0.02, g.z + 0.07}}, palm);
-  const double gap = w.holding() ? h + 0.008 : w.gripper_closed() ? 0.012 : 0.045;
+  c.cuboid({{g.x - 0.096, g.y - 0.02, g.z + 0.04}, {g.x + 0.096, g.y + 0.02, g.z + 0.07}}, palm);
+  const double gap = w.holding() ? h + 0.008 : w.gripper_closed() ? 0.012 : 0.08;
   c.cuboid({{g.x - gap - 0.016, g.y - 0.015, g.z - 0.02}, {g.x - gap, g.y + 0.015, g.z + 0.04}}, finger);
   c.cuboid({{g.x + gap, g.y - 0.015, g.z - 0.02}, {g.x + gap + 0.016, g.y + 0.015, g.z + 0.04}}, finger);
 }
