@@ -1,5 +1,6 @@
 // MPE training (§4.3): seeded runs whose loss falls and whose motion head beats chance on held-out videos,
-// bit-for-bit reproducibility, exact resume from a checkpoint, and the loss switches.
+// bit-for-bit reproducibility, exact resume from a checkpoint, the loss switches, the stage rivals that
+// negatives favour and the learning-rate schedule.
 #include <catch2/catch.hpp>
 
 #include "learn_config.hpp"
@@ -142,4 +143,48 @@ TEST_CASE("the trainer rejects bad inputs with clear errors", "[learn][mpe]") {
   train.motion[1].motion = 9;
   std::vector<TrainingVideo> badlabel{train.motion[1]};
   CHECK_THROWS_WITH(trainer.step(badlabel, none), Catch::Contains("motion 9"));
+}
+
+TEST_CASE("stage_rivals: every other candidate of every stage a motion appears in", "[learn][mpe]") {
+  Schema s = *test::synthetic_schema();
+  s.stages = {{"a", 0, {}, {}, {0, 1}}, {"b", 0, {}, {}, {1, 2}}, {"c", 0, {}, {}, {2, 1}}};
+  const auto r = stage_rivals(s);
+  REQUIRE(r.size() == 4);
+  CHECK(r[0] == std::vector<MotionId>{1});
+  CHECK(r[1] == std::vector<MotionId>{0, 2});  // motion 2 shares two stages with it, listed once
+  CHECK(r[2] == std::vector<MotionId>{1});
+  CHECK(r[3].empty());  // in no stage: its negatives stay uniform
+
+  const HashTextEncoder text{.width = 16};
+  const Matrix table = motion_text_table(s, text);
+  Model model = make_model(3, text.dim());
+  CHECK_THROWS_WITH(MpeTrainer(model, table, small_config(0, 1), {{1}, {0}}), Catch::Contains("rivals of 2 motions"));
+  CHECK_THROWS_WITH(MpeTrainer(model, table, small_config(0, 1), {{1}, {0}, {2}, {}}), Catch::Contains("rival 2"));
+  // Rival negatives change the sampled batch, and so the step's losses.
+  const test::SyntheticVideos train(4, 4, 2);
+  auto cfg = small_config(7, 1);
+  cfg.rival_negatives = 1;
+  Model a = make_model(3, text.dim()), b = make_model(3, text.dim());
+  MpeTrainer uniform(a, table, cfg), rivals(b, table, cfg, {{3}, {3}, {3}, {0}});
+  CHECK(uniform.step(train.motion, train.arbitrary).mcn != rivals.step(train.motion, train.arbitrary).mcn);
+}
+
+TEST_CASE("the cosine schedule decays the learning rate to final_lr at the last step", "[learn][mpe]") {
+  const test::SyntheticVideos train(4, 2, 2);
+  const auto schema = test::synthetic_schema();
+  const HashTextEncoder text{.width = 16};
+  const Matrix table = motion_text_table(*schema, text);
+  auto cfg = small_config(2, 4);
+  cfg.final_lr = 0;
+  Model a = make_model(4, text.dim()), b = make_model(4, text.dim()), c = make_model(4, text.dim());
+  MpeTrainer ta(a, table, cfg);
+  ta.train(train.motion, train.arbitrary);
+  MpeTrainer tb(b, table, cfg);
+  tb.train(train.motion, train.arbitrary);
+  ta.step(train.motion, train.arbitrary);  // past the schedule's end the rate is adam.lr * final_lr = 0
+  CHECK(same_parameters(a, b));
+  cfg.final_lr = 1;  // a constant rate: the first steps differ from the decayed run only after step 0
+  MpeTrainer tc(c, table, cfg);
+  tc.train(train.motion, train.arbitrary);
+  CHECK_FALSE(same_parameters(b, c));
 }

@@ -34,8 +34,8 @@ int run(const std::vector<std::string>& argv) {
   nn::Rng rng(s.mpe.seed * 7919 + 1);
   LearnedReward model = resume ? LearnedReward::load(*resume, *schema)
                                : LearnedReward{s.text, LearnedMpe(ConvEncoder<float>(s.encoder, rng), s.text.dim(), s.heads, rng),
-                                               StateClassifier<float>(*schema, s.text, s.states, rng)};
-  MpeTrainer<LearnedMpe> trainer(model.mpe, motion_text_table(*schema, model.text), s.mpe, schema->motion_object);
+                                               StateClassifier<float>(*schema, s.text, s.states, rng), s.state_hold_margin};
+  MpeTrainer<LearnedMpe> trainer(model.mpe, motion_text_table(*schema, model.text), s.mpe, stage_rivals(*schema));
   if (resume) {
     trainer.load_state(safetensors::open(*resume), "mpe.");
     std::fprintf(stderr, "resuming from step %ld of %ld\n", trainer.step_count(), s.mpe.steps);

@@ -6,13 +6,16 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "victor/error.hpp"
 #include "victor/io/safetensors.hpp"
+#include "victor/knowledge/schema.hpp"
 #include "victor/motion/losses.hpp"
 #include "victor/motion/training_video.hpp"
 #include "victor/nn/adam.hpp"
@@ -31,10 +34,24 @@ struct MpeTrainConfig {
   MpeLossWeights weights;
   std::uint64_t seed = 0;
   // l^{≠b} of a motion video is another motion's description (§4.3); with this probability it is drawn among
-  // the motions of the same object (the candidates it competes with inside a stage), otherwise uniformly.
-  // Needs the motions' objects (MpeTrainer's `motion_object`); without them every draw is uniform.
-  double same_object_negatives = 0.5;
+  // the motion's rivals (the other candidates of the stages it appears in, which it competes with at
+  // inference), otherwise uniformly. Needs MpeTrainer's `rivals`; without them every draw is uniform.
+  double rival_negatives = 0.5;
+  // Cosine decay of Adam's learning rate from adam.lr at step 0 to adam.lr * final_lr at `steps`; 1 keeps it constant.
+  double final_lr = 1;
 };
+
+// Per schema motion, the other motions that share a stage with it: the candidates it must be told apart
+// from by the motion head (eq. motion*), for MpeTrainer's l^{≠b}.
+inline std::vector<std::vector<MotionId>> stage_rivals(const Schema& schema) {
+  std::vector<std::vector<MotionId>> out(schema.motions.size());
+  for (const auto& st : schema.stages)
+    for (MotionId a : st.motions)
+      for (MotionId b : st.motions)
+        if (a != b && std::find(out[std::size_t(a)].begin(), out[std::size_t(a)].end(), b) == out[std::size_t(a)].end())
+          out[std::size_t(a)].push_back(b);
+  return out;
+}
 
 // Three distinct sorted frame indices of a video of n >= 3 frames.
 inline std::array<std::size_t, 3> sample_triplet(std::size_t n, nn::Rng& rng) {
@@ -55,21 +72,23 @@ class MpeTrainer {
   using T = typename Model::scalar_type;
 
   // text: motion_text_table(...) (one row per schema motion, l^n last).
-  // motion_object: the object of every motion (Schema::motion_object), for same-object negatives; may be empty.
-  MpeTrainer(Model& model, const Matrix& text, MpeTrainConfig config, std::vector<ObjectId> motion_object = {}, S sim = {})
-      : model_(&model), text_(text.template cast<T>()), config_(std::move(config)), sim_(std::move(sim)) {
+  // rivals: per motion, the motions its negatives favour (stage_rivals(schema)); may be empty.
+  MpeTrainer(Model& model, const Matrix& text, MpeTrainConfig config, std::vector<std::vector<MotionId>> rivals = {},
+             S sim = {})
+      : model_(&model), text_(text.template cast<T>()), config_(std::move(config)), sim_(std::move(sim)),
+        rivals_(std::move(rivals)) {
     if (text_.rows() < 3) throw shape_error("MpeTrainer: the text table needs at least two motions and l^n");
     if (std::size_t(text_.cols()) != model.text_dim())
       throw shape_error("MpeTrainer: text embeddings have width " + std::to_string(text_.cols()) + ", the heads " +
                         std::to_string(model.text_dim()));
-    if (!motion_object.empty() && motion_object.size() + 1 != std::size_t(text_.rows()))
-      throw shape_error("MpeTrainer: " + std::to_string(motion_object.size()) + " motion objects for " +
+    if (!rivals_.empty() && rivals_.size() + 1 != std::size_t(text_.rows()))
+      throw shape_error("MpeTrainer: rivals of " + std::to_string(rivals_.size()) + " motions for " +
                         std::to_string(text_.rows() - 1) + " motions");
-    for (std::size_t a = 0; a < motion_object.size(); ++a) {
-      same_object_.emplace_back();
-      for (std::size_t b = 0; b < motion_object.size(); ++b)
-        if (b != a && motion_object[b] == motion_object[a]) same_object_.back().push_back(int(b));
-    }
+    for (std::size_t a = 0; a < rivals_.size(); ++a)
+      for (MotionId b : rivals_[a])
+        if (b < 0 || b + 1 >= text_.rows() || std::size_t(b) == a)
+          throw shape_error("MpeTrainer: motion " + std::to_string(a) + " has rival " + std::to_string(b) +
+                            ", expected another motion of the text table");
     model.collect(params_);
     opt_ = config_.adam.make_state(params_);
   }
@@ -92,9 +111,9 @@ class MpeTrainer {
         throw shape_error("MpeTrainer: motion " + std::to_string(v.motion) + " is not in the text table");
       int negative = int(rng.index(std::uint64_t(is_motion ? motions - 1 : motions)));
       if (is_motion && negative >= v.motion) ++negative;  // another motion's description, l^{≠b}
-      if (is_motion && !same_object_.empty() && !same_object_[std::size_t(v.motion)].empty() &&
-          rng.uniform() < config_.same_object_negatives) {
-        const auto& near = same_object_[std::size_t(v.motion)];
+      if (is_motion && !rivals_.empty() && !rivals_[std::size_t(v.motion)].empty() &&
+          rng.uniform() < config_.rival_negatives) {
+        const auto& near = rivals_[std::size_t(v.motion)];
         negative = near[rng.index(near.size())];
       }
       labels_.push_back({is_motion ? v.motion : none, negative, is_motion});
@@ -108,7 +127,10 @@ class MpeTrainer {
     const auto losses = mpe_losses(sim_, F_, M_, P_, text_, labels_, config_.weights, dF_, dM_, dP_);
     nn::zero_grad(params_);
     model_->backward(F_, tape_, dF_, dM_, dP_);
-    config_.adam.update(params_, opt_);
+    nn::Adam adam = config_.adam;
+    const double done = config_.steps > 0 ? std::min(1.0, double(opt_.step) / double(config_.steps)) : 1.0;
+    adam.lr *= config_.final_lr + (1 - config_.final_lr) * 0.5 * (1 + std::cos(std::numbers::pi * done));
+    adam.update(params_, opt_);
     return losses;
   }
 
@@ -139,7 +161,7 @@ class MpeTrainer {
   nn::Mat<T> text_;
   MpeTrainConfig config_;
   S sim_;
-  std::vector<std::vector<int>> same_object_;  // per motion: the other motions of its object
+  std::vector<std::vector<MotionId>> rivals_;  // per motion: the motions its negatives favour
   nn::Parameters<T> params_;
   nn::AdamState<T> opt_;
   // Batch scratch, reused every step.
