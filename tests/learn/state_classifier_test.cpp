@@ -1,5 +1,6 @@
 // The object-state classifier (§4.2, Appendix D.2): learns states from crops, plugs in as a StateEstimator,
-// gives unknown_state for a missing box, and round-trips through a checkpoint.
+// gives unknown_state for a missing box, round-trips through a checkpoint, and with a hold margin keeps
+// an environment's states through uncertain frames.
 #include <catch2/catch.hpp>
 
 #include "learn_config.hpp"
@@ -23,6 +24,16 @@ double accuracy(const StateClassifier<float>& model, std::span<const StateSample
   int right = 0;
   for (std::size_t s = 0; s < samples.size(); ++s) right += model.predict(samples, s, ws) == samples[s].state;
   return double(right) / double(samples.size());
+}
+
+// A small classifier trained (seed 1) on the synthetic videos' crops.
+StateClassifier<float> trained_classifier(const Schema& schema, const HashTextEncoder& text, const test::SyntheticVideos& train) {
+  const auto samples = state_samples(train.motion);
+  nn::Rng rng(1);
+  StateClassifier<float> model(schema, text, {.crop = 8, .encoder_hidden = {16}, .features = 8, .relevance_hidden = {16}}, rng);
+  train_state_classifier(model, std::span<const StateSample>(samples),
+                         {.steps = test::scaled_steps(300), .batch = 32, .adam = {.lr = 3e-3}, .seed = 1});
+  return model;
 }
 
 }  // namespace
@@ -51,11 +62,7 @@ TEST_CASE("ClassifierStates estimates every object's state, unknown where a box 
   const test::SyntheticVideos train(1, 6, 4), held_out(5, 1, 0);
   const auto schema = test::synthetic_schema();
   const HashTextEncoder text{.width = 16};
-  const auto samples = state_samples(train.motion);
-  nn::Rng rng(1);
-  StateClassifier<float> model(*schema, text, {.crop = 8, .encoder_hidden = {16}, .features = 8, .relevance_hidden = {16}}, rng);
-  train_state_classifier(model, std::span<const StateSample>(samples),
-                         {.steps = test::scaled_steps(300), .batch = 32, .adam = {.lr = 3e-3}, .seed = 1});
+  StateClassifier<float> model = trained_classifier(*schema, text, train);
 
   safetensors::Writer w;
   write_state_classifier(w, model, "state.");
@@ -81,4 +88,47 @@ TEST_CASE("ClassifierStates estimates every object's state, unknown where a box 
   Schema other = *schema;
   other.objects.pop_back();
   CHECK_THROWS_WITH(states.make_workspace(other, 1), Catch::Contains("trained for 2"));
+}
+
+TEST_CASE("ClassifierStates with a hold margin changes a state only on a clear prediction", "[learn][state]") {
+  const test::SyntheticVideos train(1, 6, 4), held_out(6, 4, 0);
+  const auto schema = test::synthetic_schema();
+  const HashTextEncoder text{.width = 16};
+  StateClassifier<float> model = trained_classifier(*schema, text, train);
+
+  // Two frames of held-out videos whose lamps differ, both predicted right by the plain classifier.
+  const TrainingVideo* on = nullptr;
+  const TrainingVideo* off = nullptr;
+  for (const auto& v : held_out.motion) (v.states[0][0] ? on : off) = &v;
+  REQUIRE(on);
+  REQUIRE(off);
+  auto observe = [](const TrainingVideo& v) { return Observation{v.frames[0], nullptr, &v.boxes[0], nullptr, false}; };
+  const Observation seen[2] = {observe(*on), observe(*off)};
+  const ClassifierStates<> plain(model);
+  auto pws = plain.make_workspace(*schema, 2);
+  ObjectStates p[2];
+  plain.estimate(seen, p, pws);
+  REQUIRE(p[0][0] == 1);
+  REQUIRE(p[1][0] == 0);
+  // How sure the classifier is of the lamp being off in the second frame: top relevance minus the other.
+  StateClassifier<float>::workspace_type cws;
+  const std::vector<StateSample> lamp{{off->frames[0], off->boxes[0].box[0], 0, 0}};
+  model.forward(lamp, cws);
+  const float margin = model.margin(lamp, 0, cws);
+  CHECK(margin == Approx(std::abs(cws.logits(0, 0) - cws.logits(1, 0))));
+
+  // Environment 0 sees the lamp on, then off: a hold margin above the second prediction's keeps "on", one
+  // below lets it change; reset forgets the episode.
+  for (const float hold : {margin * 2, margin / 2}) {
+    const ClassifierStates<> held(model, {}, hold);
+    auto ws = held.make_workspace(*schema, 1);
+    ObjectStates out;
+    held.estimate(std::span(&seen[0], 1), std::span(&out, 1), ws);
+    CHECK(out[0] == 1);  // nothing to keep yet: the prediction
+    held.estimate(std::span(&seen[1], 1), std::span(&out, 1), ws);
+    CHECK(out[0] == (hold > margin ? 1 : 0));
+    held.reset(ws, 0);
+    held.estimate(std::span(&seen[1], 1), std::span(&out, 1), ws);
+    CHECK(out[0] == 0);
+  }
 }

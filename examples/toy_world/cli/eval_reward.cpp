@@ -2,7 +2,9 @@
 // object: motion accuracy among each stage's candidates, object-state accuracy, the Spearman correlation of phi
 // with time on successful task videos, and how often misordered videos advanced the stage.
 #include <algorithm>
+#include <array>
 #include <cstdio>
+#include <map>
 #include <numeric>
 
 #include <nlohmann/json.hpp>
@@ -46,6 +48,14 @@ double spearman_with_time(const std::vector<double>& y) {
   return da > 0 && db > 0 ? num / std::sqrt(da * db) : 0.0;
 }
 
+// Frames by their progress label: the first frame, four quarters of the motion, the last frame.
+constexpr std::array<const char*, 6> progress_bins = {"0", "(0,0.25]", "(0.25,0.5]", "(0.5,0.75]", "(0.75,1)", "1"};
+std::size_t progress_bin(float p) {
+  if (p <= 0) return 0;
+  if (p >= 1) return 5;
+  return p <= 0.25f ? 1 : p <= 0.5f ? 2 : p <= 0.75f ? 3 : 4;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -83,6 +93,9 @@ int run(const std::vector<std::string>& argv) {
   const LearnedEvaluator& evaluator = model.evaluator();
   std::size_t motion_right = 0, motion_total = 0, rejected = 0, arbitrary_frames = 0;
   std::vector<std::size_t> right_of(schema->motions.size()), total_of(schema->motions.size());
+  // Where in a motion the errors sit: by the frame's progress label, and which candidate wins instead.
+  std::array<std::size_t, progress_bins.size()> right_in_bin{}, total_in_bin{};
+  std::map<std::string, std::size_t> confusions;
   for (const auto kind : {EpisodeKind::motion, EpisodeKind::arbitrary}) {
     for (std::size_t e : val.episodes_of(kind)) {
       const EpisodeObservations ep(val, e, map);
@@ -109,11 +122,17 @@ int run(const std::vector<std::string>& argv) {
           Matrix s;
           NegativeL2{}.pairwise(ws.m.row(Eigen::Index(i)), cache.stage_motions[0], s);
           s.row(0).maxCoeff(&best);
-          const bool right = st.motions[std::size_t(best)] == ep.video.motion;
+          const MotionId predicted = st.motions[std::size_t(best)];
+          const bool right = predicted == ep.video.motion;
           motion_right += right;
           ++motion_total;
           right_of[std::size_t(ep.video.motion)] += right;
           ++total_of[std::size_t(ep.video.motion)];
+          const std::size_t bin = progress_bin(val.label(e, i).progress);
+          right_in_bin[bin] += right;
+          ++total_in_bin[bin];
+          if (!right)
+            ++confusions[schema->motions[std::size_t(ep.video.motion)] + " -> " + schema->motions[std::size_t(predicted)]];
         }
       }
     }
@@ -122,11 +141,13 @@ int run(const std::vector<std::string>& argv) {
   // Object states of every validation frame whose object has a box.
   std::size_t state_right = 0, state_total = 0;
   std::vector<std::size_t> state_right_of(schema->objects.size()), state_total_of(schema->objects.size());
-  auto states_ws = model.state_estimator().make_workspace(*schema, 64);
+  // Frame by frame, as the reward model steps an environment, so the estimator's memory of the episode counts.
   for (std::size_t e = 0; e < val.episode_count(); ++e) {
     const EpisodeObservations ep(val, e, map);
+    auto states_ws = model.state_estimator().make_workspace(*schema, 1);
     std::vector<ObjectStates> out(ep.obs.size());
-    model.state_estimator().estimate(ep.obs, out, states_ws);
+    for (std::size_t i = 0; i < ep.obs.size(); ++i)
+      model.state_estimator().estimate(std::span(&ep.obs[i], 1), std::span(&out[i], 1), states_ws);
     for (std::size_t i = 0; i < out.size(); ++i)
       for (std::size_t c = 0; c < out[i].size(); ++c) {
         const bool right = out[i][c] == ep.video.states[i][c];
@@ -165,6 +186,17 @@ int run(const std::vector<std::string>& argv) {
   nlohmann::json per_motion = nlohmann::json::object();
   for (std::size_t m = 0; m < total_of.size(); ++m)
     if (total_of[m]) per_motion[schema->motions[m]] = double(right_of[m]) / double(total_of[m]);
+  nlohmann::json per_bin = nlohmann::json::object();
+  for (std::size_t b = 0; b < progress_bins.size(); ++b)
+    if (total_in_bin[b])
+      per_bin[progress_bins[b]] = {{"accuracy", double(right_in_bin[b]) / double(total_in_bin[b])}, {"frames", total_in_bin[b]}};
+  std::vector<std::pair<std::string, std::size_t>> confused(confusions.begin(), confusions.end());
+  std::stable_sort(confused.begin(), confused.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  nlohmann::json top_confusions = nlohmann::json::array();
+  for (std::size_t c = 0; c < std::min<std::size_t>(confused.size(), 12); ++c)
+    top_confusions.push_back({{"true", confused[c].first.substr(0, confused[c].first.find(" -> "))},
+                              {"predicted", confused[c].first.substr(confused[c].first.find(" -> ") + 4)},
+                              {"frames", confused[c].second}});
   nlohmann::json per_object = nlohmann::json::object();
   for (std::size_t c = 0; c < state_total_of.size(); ++c)
     if (state_total_of[c]) per_object[schema->objects[c].name] = double(state_right_of[c]) / double(state_total_of[c]);
@@ -172,6 +204,8 @@ int run(const std::vector<std::string>& argv) {
       {"motion_accuracy", motion_total ? double(motion_right) / double(motion_total) : 0.0},
       {"motion_frames", motion_total},
       {"motion_accuracy_per_motion", per_motion},
+      {"motion_accuracy_per_progress", per_bin},
+      {"motion_confusions", top_confusions},
       {"arbitrary_rejection", arbitrary_frames ? double(rejected) / double(arbitrary_frames) : 0.0},
       {"state_accuracy", state_total ? double(state_right) / double(state_total) : 0.0},
       {"state_predictions", state_total},

@@ -25,14 +25,19 @@ using LearnedMpe = MotionProgressModel<ConvEncoder<float>>;
 using LearnedEvaluator = MotionProgressEvaluator<LearnedMpe, HashTextEncoder>;
 using LearnedVictor = RewardModel<ClassifierStates<>, ExactMatch, LearnedEvaluator, Hierarchical>;
 
-// Architecture and training defaults, sized to train on 2 cores in minutes.
+// Architecture and training defaults, sized to train on 2 cores in under 10 minutes. Channels {16, 32, 64}
+// reached 0.89 motion accuracy where {8, 16, 32} reached 0.84, and a 256-wide f with 256-wide heads 0.88;
+// drawing every negative among a motion's stage rivals (rival_negatives = 1) fell to 0.86 (notes/issue4.md).
 struct LearnedRewardSettings {
-  ConvEncoderConfig encoder{.input = 64, .channels = {8, 16, 32}, .kernel = 4, .stride = 2, .pad = 1, .hidden = {}, .dim = 128};
+  ConvEncoderConfig encoder{.input = 64, .channels = {16, 32, 64}, .kernel = 4, .stride = 2, .pad = 1, .hidden = {}, .dim = 128};
   MpeHeadConfig heads{.hidden = {128}};
   HashTextEncoder text{};
-  MpeTrainConfig mpe{.steps = 3000, .motion_videos = 32, .arbitrary_videos = 8, .adam = {.lr = 1e-3}};
+  MpeTrainConfig mpe{.steps = 5000, .motion_videos = 32, .arbitrary_videos = 8, .adam = {.lr = 1e-3}, .final_lr = 0.05};
   StateClassifierConfig states{};
-  StateTrainConfig state_train{.steps = 1500, .batch = 64, .adam = {.lr = 1e-3}};
+  StateTrainConfig state_train{.steps = 6000, .batch = 64, .adam = {.lr = 1e-3}};
+  // ClassifierStates' hold_margin: a held block keeps the support it was lifted from. Clear crops give relevance
+  // margins of 16 and more, a held block's mostly below 2.
+  float state_hold_margin = 3;
 };
 
 // One dataset episode as a TrainingVideo: views into the reader's mapping, states and boxes in the schema's indices.
@@ -59,9 +64,10 @@ struct LearnedReward {
   HashTextEncoder text;
   LearnedMpe mpe;
   StateClassifier<float> states;
+  float hold_margin = LearnedRewardSettings{}.state_hold_margin;
 
   LearnedVictor reward_model() const {
-    return LearnedVictor(ClassifierStates<>(states), ExactMatch{}, LearnedEvaluator(mpe, text));
+    return LearnedVictor(ClassifierStates<>(states, {}, hold_margin), ExactMatch{}, LearnedEvaluator(mpe, text));
   }
 
   // One file: "mpe.*" and "state.*" tensors, the architecture and the text encoder in the metadata,

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -110,6 +111,20 @@ class StateClassifier {
     Eigen::Index best = 0;
     ws.logits.col(0).segment(ws.first[s], Eigen::Index(state_count(samples[s].object))).maxCoeff(&best);
     return StateId(best);
+  }
+
+  // How sure the prediction of sample s is: its best state's relevance logit minus the runner-up's
+  // (infinite for an object with a single state).
+  T margin(std::span<const StateSample> samples, std::size_t s, const workspace_type& ws) const {
+    const Eigen::Index n = Eigen::Index(state_count(samples[s].object));
+    if (n < 2) return std::numeric_limits<T>::infinity();
+    T best = -std::numeric_limits<T>::infinity(), second = best;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const T z = ws.logits(ws.first[s] + k, 0);
+      if (z > best) second = best, best = z;
+      else if (z > second) second = z;
+    }
+    return best - second;
   }
 
   // Mean binary cross-entropy over every (crop, candidate state) pair (target 1 for the true state) and
