@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "learned_reward.hpp"
 #include "shaping.hpp"
 #include "victor/encoders/hash_text_encoder.hpp"
-#include "victor/encoders/pixel_encoder.hpp"
 #include "victor/knowledge/decomposer.hpp"
 #include "victor/knowledge/schema_json.hpp"
 #include "victor/motion/evaluator.hpp"
@@ -24,14 +24,16 @@
 
 namespace victor::rl {
 
-using VictorMpe = MotionProgressModel<PixelEncoder<float>>;
-using VictorEvaluator = MotionProgressEvaluator<VictorMpe, HashTextEncoder>;
+// The MPE of `victor-toyworld train-reward` (its architecture and training recipe), so the policies
+// learn from the reward model that eval-reward measures.
+using VictorMpe = tw::LearnedMpe;
+using VictorEvaluator = tw::LearnedEvaluator;
 
 struct MpeSettings {
-  PixelEncoderConfig encoder{.input = 32, .hidden = {256}, .dim = 128};
-  MpeHeadConfig heads{.hidden = {128}};
-  HashTextEncoder text{};
-  MpeTrainConfig train{.steps = 5000};
+  ConvEncoderConfig encoder = tw::LearnedRewardSettings{}.encoder;
+  MpeHeadConfig heads = tw::LearnedRewardSettings{}.heads;
+  HashTextEncoder text = tw::LearnedRewardSettings{}.text;
+  MpeTrainConfig train = tw::LearnedRewardSettings{}.mpe;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
 
@@ -70,11 +72,13 @@ inline TaskKnowledge toy_task_knowledge(int task) {
   return decompose(schema, tw::task_names[std::size_t(task)], tw::SchemaMap(*schema).states(tw::task(task).initial));
 }
 
-// Trains an MPE on `videos` against `text` (one row per label, l^n last), with the arbitrary videos as negatives.
-inline TrainedMpe train_mpe(const MpeSettings& s, const Matrix& text, const VideoSet& videos, const VideoSet& arbitrary) {
+// Trains an MPE on `videos` against `text` (one row per label, l^n last), with the arbitrary videos as
+// negatives and, for motion labels, each motion's stage rivals as its preferred l^{≠b}.
+inline TrainedMpe train_mpe(const MpeSettings& s, const Matrix& text, const VideoSet& videos, const VideoSet& arbitrary,
+                            std::vector<std::vector<MotionId>> rivals = {}) {
   nn::Rng rng(s.train.seed * 7919 + 11);
-  VictorMpe model(PixelEncoder<float>(s.encoder, rng), std::size_t(text.cols()), s.heads, rng);
-  MpeTrainer<VictorMpe> trainer(model, text, s.train);
+  VictorMpe model(ConvEncoder<float>(s.encoder, rng), std::size_t(text.cols()), s.heads, rng);
+  MpeTrainer<VictorMpe> trainer(model, text, s.train, std::move(rivals));
   trainer.train(videos.videos, arbitrary.videos, nn::ProgressBar(s.train.steps, "mpe", s.progress_bar && ::isatty(STDERR_FILENO)));
   const float range = progress_range(model, text, videos);
   return {std::move(model), range};
@@ -82,7 +86,8 @@ inline TrainedMpe train_mpe(const MpeSettings& s, const Matrix& text, const Vide
 
 // The full model: trained on motion-level videos only.
 inline TrainedMpe train_victor(const MpeSettings& s, const VideoSet& motions, const VideoSet& arbitrary) {
-  return train_mpe(s, motion_text_table(*schemas::paper_sim(), s.text), motions, arbitrary);
+  const auto schema = schemas::paper_sim();
+  return train_mpe(s, motion_text_table(*schema, s.text), motions, arbitrary, stage_rivals(*schema));
 }
 
 // `victor-task`: the same objective with every task video labelled by its instruction.

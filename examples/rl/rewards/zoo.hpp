@@ -28,11 +28,11 @@ inline const std::vector<std::string>& reward_names() {
 }
 
 struct ZooSettings {
-  int per_motion = 100;  // motion-level videos per motion (the paper: 150)
-  int per_task = 40;     // full-length videos per task (the paper: 150)
+  int per_motion = 150;  // motion-level videos per motion (the paper's 150)
+  int per_task = 150;    // full-length videos per task (the paper's 150)
   int arbitrary = 150;   // arbitrary-movement videos, the negatives of L_mcn
   int arbitrary_length = 20;
-  int frame = 32;        // frames are rendered at frame x frame
+  int frame = 64;        // frames are rendered at frame x frame (the MPE's input size)
   MpeSettings mpe;
   LivSettings liv;
   LorelSettings lorel;
