@@ -1,18 +1,15 @@
 // Learned components: one MPE training step (B = 32 motion + N = 8 arbitrary triplets, 64x64 frames) and
-// MPE inference / object-state estimation for a batch of environments, at the train-reward defaults.
+// MPE inference / object-state estimation for a batch of environments, at the train-reward defaults
+// (LearnedRewardSettings: the convolutional encoder and the state classifier of victor-toyworld train-reward).
 #include <benchmark/benchmark.h>
 
-#include "victor/encoders/hash_text_encoder.hpp"
-#include "victor/encoders/pixel_encoder.hpp"
-#include "victor/motion/evaluator.hpp"
-#include "victor/motion/mpe_model.hpp"
-#include "victor/motion/trainer.hpp"
-#include "victor/stage/classifier_states.hpp"
+#include "learned_reward.hpp"
 
 namespace {
 
 using namespace victor;
-using Model = MotionProgressModel<PixelEncoder<float>>;
+using Model = toyworld::LearnedMpe;
+const toyworld::LearnedRewardSettings defaults;
 
 struct Frames {
   std::vector<Image> images;
@@ -42,22 +39,24 @@ struct Frames {
 
 Model default_model(std::size_t text_dim) {
   nn::Rng rng(0);
-  return Model(PixelEncoder<float>({.input = 32, .hidden = {256}, .dim = 128}, rng), text_dim, {.hidden = {128}}, rng);
+  return Model(ConvEncoder<float>(defaults.encoder, rng), text_dim, defaults.heads, rng);
 }
 
-void BM_mpe_train_step(benchmark::State& state) {
+void BM_learn_mpe_train_step(benchmark::State& state) {
   const Frames data(40);
   const HashTextEncoder text;
   Matrix table(16, Eigen::Index(text.dim()));
   table.setRandom();
   Model model = default_model(text.dim());
-  MpeTrainer trainer(model, table, {.steps = 1 << 30});
+  auto config = defaults.mpe;
+  config.steps = 1 << 30;
+  MpeTrainer trainer(model, table, config);
   for (auto _ : state) benchmark::DoNotOptimize(trainer.step(data.motion, data.arbitrary).total);
   state.SetItemsProcessed(state.iterations() * 120);  // frames per step
 }
-BENCHMARK(BM_mpe_train_step)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_learn_mpe_train_step)->Unit(benchmark::kMillisecond);
 
-void BM_mpe_evaluate(benchmark::State& state) {
+void BM_learn_mpe_evaluate(benchmark::State& state) {
   const Frames data(8);
   const HashTextEncoder text;
   const MotionProgressEvaluator<Model, HashTextEncoder> evaluator(default_model(text.dim()), text);
@@ -79,14 +78,15 @@ void BM_mpe_evaluate(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * std::int64_t(n));
 }
-BENCHMARK(BM_mpe_evaluate)->Arg(1)->Arg(64)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_learn_mpe_evaluate)->Arg(1)->Arg(64)->Unit(benchmark::kMicrosecond);
 
-void BM_classifier_states(benchmark::State& state) {
+void BM_learn_classifier_states(benchmark::State& state) {
   const Frames data(8);
   auto schema = std::make_shared<Schema>();
   for (const char* o : {"drawer", "box", "light", "blue_block"}) schema->objects.push_back({o, {"closed", "open"}, {}, 0});
   nn::Rng rng(0);
-  const ClassifierStates<> states(StateClassifier<float>(*schema, HashTextEncoder{}, {}, rng));
+  const ClassifierStates<> states(StateClassifier<float>(*schema, HashTextEncoder{}, defaults.states, rng), {},
+                                  defaults.state_hold_margin);
   const auto n = std::size_t(state.range(0));
   auto ws = states.make_workspace(*schema, n);
   std::vector<Observation> obs(n);
@@ -98,6 +98,6 @@ void BM_classifier_states(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * std::int64_t(n));
 }
-BENCHMARK(BM_classifier_states)->Arg(1)->Arg(64)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_learn_classifier_states)->Arg(1)->Arg(64)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
