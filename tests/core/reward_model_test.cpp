@@ -5,8 +5,10 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 #include <new>
 #include <thread>
+#include <vector>
 
 #include <victor/victor.hpp>
 
@@ -214,4 +216,20 @@ TEST_CASE("no heap allocation per step after begin, for 1 and 256 environments",
   std::vector<int> v(10);
   counting = false;
   CHECK(allocations == 1);
+}
+
+namespace {
+// Ground truth with per-environment memory to forget, like ClassifierStates' hold rule; it logs its resets.
+struct RememberingStates : GroundTruthStates {
+  std::shared_ptr<std::vector<std::size_t>> resets = std::make_shared<std::vector<std::size_t>>();
+  void reset(workspace_type&, std::size_t i) const { resets->push_back(i); }
+};
+}  // namespace
+
+TEST_CASE("reset restarts the state estimator's memory of that environment only", "[reward]") {
+  const auto k = decompose(schemas::paper_sim(), "open the drawer");
+  const RewardModel<RememberingStates, ExactMatch, OracleMotionEvaluator, Hierarchical> model;
+  auto batch = model.begin_batch(model.prepare(k), 3);
+  model.reset(batch, 1);
+  CHECK(*model.state_estimator().resets == std::vector<std::size_t>{1});
 }
