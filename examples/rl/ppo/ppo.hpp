@@ -40,8 +40,10 @@ struct PpoConfig {
   double lr = 3e-3, gamma = 0.99, gae_lambda = 0.95;
   double clip = 0.2, entropy = 0.01, value = 0.5, max_grad_norm = 0.5;
   int steps_per_env = 128;  // rollout length per update
-  int epochs = 10;      // SB3's PPO defaults (10 epochs of 2048-step rollouts in minibatches of 64); 256
-  int minibatch = 256;  // learns as fast per step here and costs a quarter of the updates
+  // SB3's 10 epochs per 2048-step rollout; minibatches of 256 rather than SB3's 64 learn as fast per
+  // environment step here and cost a quarter of the updates.
+  int epochs = 10;
+  int minibatch = 256;
   std::vector<int> hidden = {64, 64};
   bool normalise_rewards = true;
 };
