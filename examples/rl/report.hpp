@@ -84,9 +84,11 @@ inline void table(std::string& md, const Results& r, const std::string& caption,
 inline void write_tables_markdown(const std::filesystem::path& path, const Results& r, const std::string& command) {
   std::string md = "# Success rates (mean ± std over seeds)\n\nProduced by: `" + command + "`\n\n";
   const std::vector<std::pair<std::string, std::string>> t1 = {
-      {"sparse", "Sparse"}, {"liv", "LIV"}, {"lorel", "LOReL"}, {"victor-task", "VICtoR (task)"}, {"victor", "**VICtoR**"}};
+      {"sparse", "Sparse"}, {"liv", "LIV"}, {"lorel", "LOReL"}, {"victor-task", "VICtoR (task)"}, {"victor", "**VICtoR**"},
+      {"victor-oracle", "VICtoR, oracle MPE (ceiling)"}};
   const std::vector<std::pair<std::string, std::string>> t2 = {
-      {"sparse", "Sparse"}, {"stage", "Stage"}, {"liv", "LIV"}, {"lorel", "LOReL"}, {"victor", "**VICtoR**"}};
+      {"sparse", "Sparse"}, {"stage", "Stage"}, {"liv", "LIV"}, {"lorel", "LOReL"}, {"victor", "**VICtoR**"},
+      {"victor-oracle", "VICtoR, oracle MPE (ceiling)"}};
   detail::table(md, r, "Table 1: one stage, different numbers of motions", {0, 1, 2}, t1, {"Task", "#stages", "#motions"});
   detail::table(md, r, "Table 2: different numbers of stages and motions", {3, 4, 5, 6, 7, 8, 9}, t2,
                 {"Task", "#stages", "#motions"});

@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "experts.hpp"
@@ -37,24 +39,31 @@ class RewardFunction {
 };
 
 // The ground truth of one world as the reward models see it (the paper trains policies with a
-// ground-truth detector, §5.1): object states, and the rendered frame and boxes when asked.
+// ground-truth detector, §5.1): object states, the oracle motion annotation when given (for
+// `victor-oracle`), and the rendered frame and boxes when asked.
 class WorldObserver {
  public:
   explicit WorldObserver(int frame_size) : observer_(*schemas::paper_sim(), frame_size, frame_size) {}
-  void observe(const tw::World& w, bool success, bool render, Observation& out) {
+  void observe(const tw::World& w, bool success, bool render, Observation& out,
+               std::optional<std::pair<tw::Motion, float>> motion = std::nullopt) {
     if (render) {
-      out = observer_.observe(w, success);
+      out = observer_.observe(w, success, motion);
       return;
     }
     states_ = observer_.map().states(w.states());
     out = Observation{};
     out.states = &states_;
     out.task_success = success;
+    if (motion) {
+      motion_ = {observer_.map().motion(motion->first), motion->second};
+      out.motion = &motion_;
+    }
   }
 
  private:
   tw::Observer observer_;
   ObjectStates states_;
+  MotionAnnotation motion_;
 };
 
 struct TaskEnvConfig {
@@ -116,7 +125,7 @@ class TaskEnv {
       worlds_[i].step(tw::Action(std::clamp(actions[i], 0, tw::action_count - 1)));
       ++time_[i];
       success_[i] = tw::task_success(config_.task, worlds_[i]);
-      observers_[i].observe(worlds_[i], success_[i], frames, obs_[i]);
+      observers_[i].observe(worlds_[i], success_[i], frames, obs_[i], tw::task_motion_at(config_.task, worlds_[i]));
     }
     reward_->step(obs_, reward_buf_, potential_);
     for (std::size_t i = 0; i < n; ++i) {
@@ -136,7 +145,7 @@ class TaskEnv {
   void start(std::size_t i) {
     worlds_[i].reset(tw::task(config_.task).initial, tw::Rng::derive(config_.seed, ++episodes_));
     time_[i] = 0;
-    observers_[i].observe(worlds_[i], false, reward_->needs_frames(), obs_[i]);
+    observers_[i].observe(worlds_[i], false, reward_->needs_frames(), obs_[i], tw::task_motion_at(config_.task, worlds_[i]));
     reward_->reset(i, obs_[i]);
   }
   void write_state(std::size_t i, Mat<float>& m) const {

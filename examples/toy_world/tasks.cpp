@@ -1,6 +1,7 @@
 // The task table (see tasks.hpp).
 #include "tasks.hpp"
 
+#include <algorithm>
 #include <string>
 
 #include "victor/error.hpp"
@@ -94,6 +95,52 @@ bool task_success(int index, const World& w) {
   for (const auto& s : task(index).stages)
     if (!stage_goal(s.kind, w)) return false;
   return true;
+}
+
+namespace {
+
+// 1 at the target, falling linearly to 0 at 0.8 (about the workspace's diagonal half-width).
+float nearness(Vec3 at, Vec3 target) { return float(std::max(0.0, 1.0 - (at - target).norm() / 0.8)); }
+float fraction(double x, double from, double to) { return float(std::clamp((x - from) / (to - from), 0.0, 1.0)); }
+
+}  // namespace
+
+std::pair<Motion, float> stage_motion_at(StageKind kind, const World& w) {
+  using M = Motion;
+  const double h = geom::block_half;
+  const auto reach_block = std::pair{M::reach_block, nearness(w.gripper(), w.block())};
+  switch (kind) {
+    case StageKind::reach_block: return reach_block;
+    case StageKind::pick_block:
+      return w.holding() ? std::pair{M::lift_block, fraction(w.block().z, h, geom::picked_height)} : reach_block;
+    case StageKind::move_block_to_drawer: {
+      if (!w.holding()) return reach_block;
+      // Lift to the carrying height, carry over the open tray, lower onto its floor.
+      if (w.over_drawer_tray(w.gripper()))
+        return {M::place_block_in_drawer, 1.f - fraction(w.block().z, geom::tray_floor + h, geom::lift_height)};
+      if (w.block().z < geom::lift_height - 0.04) return {M::lift_block, fraction(w.block().z, h, geom::lift_height - 0.04)};
+      const Cuboid tray = w.tray();
+      const Vec3 over{(tray.lo.x + tray.hi.x) / 2, (geom::cabinet.hi.y + w.drawer_front()) / 2, w.gripper().z};
+      return {M::move_block_over_drawer, nearness(w.gripper(), over)};
+    }
+    case StageKind::open_drawer:
+      // Pulling once the handle is held or the drawer is past where a closed one may start.
+      if (w.engaged_handle() || w.drawer_opening() > geom::closed_start_max)
+        return {M::pull_drawer, fraction(w.drawer_opening(), 0, geom::open_threshold)};
+      return {M::reach_closed_drawer_holder, nearness(w.gripper(), w.handle())};
+    case StageKind::open_box:
+      if (w.engaged_holder_back() || w.lid_opening() > geom::closed_start_max)
+        return {M::slide_box_forward, fraction(w.lid_opening(), 0, geom::open_threshold)};
+      return {M::reach_box_holder_back, nearness(w.gripper(), w.holder() - Vec3{0, geom::holder_offset, 0})};
+    case StageKind::open_light: return {M::push_button, nearness(w.gripper(), w.button())};
+  }
+  return reach_block;
+}
+
+std::optional<std::pair<Motion, float>> task_motion_at(int index, const World& w) {
+  for (const auto& s : task(index).stages)
+    if (!stage_goal(s.kind, w)) return stage_motion_at(s.kind, w);
+  return std::nullopt;
 }
 
 }  // namespace victor::toyworld

@@ -3,7 +3,9 @@
 // placement by the block being in the drawer).
 #pragma once
 
+#include <optional>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "victor/error.hpp"
@@ -34,5 +36,13 @@ std::vector<Motion> task_motions(int index);
 // A stage's goal holds in the world; the task succeeds when every stage's goal holds at once.
 bool stage_goal(StageKind kind, const World& w);
 bool task_success(int index, const World& w);
+
+// Where a world stands within a stage, read off its geometry: the stage's motion (Table 7) the robot
+// is at and the fraction of it done, in [0, 1]. Experts annotate their own frames as they go; this
+// annotates any state a policy reaches, so that the oracle VICtoR potential (what a perfect Motion
+// Progress Evaluator would give) can score PPO's episodes.
+std::pair<Motion, float> stage_motion_at(StageKind kind, const World& w);
+// The same within the task's first stage whose goal does not hold; nullopt once every goal holds.
+std::optional<std::pair<Motion, float>> task_motion_at(int index, const World& w);
 
 }  // namespace victor::toyworld

@@ -31,7 +31,7 @@ bool inside_xy(Vec3 p, const Cuboid& c) { return within(p.x, c.lo.x, c.hi.x) && 
 
 void World::reset(const WorldStates& states, std::uint64_t seed) {
   Rng rng(seed);
-  auto opening = [&](int s) { return s == state::open ? rng.uniform(0.85, 1.0) : rng.uniform(0.0, 0.1); };
+  auto opening = [&](int s) { return s == state::open ? rng.uniform(0.85, 1.0) : rng.uniform(0.0, geom::closed_start_max); };
   drawer_ = opening(states[Object::drawer]);
   lid_ = opening(states[Object::box]);
   light_ = states[Object::light] == state::open;

@@ -29,6 +29,7 @@ namespace geom {
 inline constexpr double step = 0.04;  // one discrete move
 inline constexpr Vec3 gripper_lo{0.03, 0.05, 0.0}, gripper_hi{0.97, 0.95, 0.5};
 inline constexpr double open_threshold = 0.7;  // drawer and lid: state "open" iff opening >= this
+inline constexpr double closed_start_max = 0.1;  // reset draws a closed drawer or lid at an opening up to this
 
 inline constexpr Cuboid cabinet{{0.05, 0.08, 0.0}, {0.40, 0.40, 0.24}};
 inline constexpr double tray_x0 = 0.08, tray_x1 = 0.37, tray_depth = 0.28, tray_floor = 0.04, tray_wall = 0.20;

@@ -44,7 +44,7 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   const fs::path out = fs::temp_directory_path() / "victor_rl_experiment_test";
   fs::remove_all(out);
   const std::string tasks = "\"reach the blue block,open the box\"";
-  REQUIRE(run_command("experiment --tasks " + tasks + " --rewards sparse,stage,victor,liv,lorel,victor-task --seeds 2 "
+  REQUIRE(run_command("experiment --tasks " + tasks + " --rewards sparse,stage,victor,liv,lorel,victor-task,victor-oracle --seeds 2 "
                       "--steps-scale 0.01 --envs 4 --eval-episodes 4 --per-motion 4 --per-task 3 --reward-steps 5 --out " +
                       out.string()) == 0);
 
@@ -53,7 +53,7 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   REQUIRE(j.size() == 2);
   for (const char* task : {"reach the blue block", "open the box"}) {
     REQUIRE(j.contains(task));
-    CHECK(j[task].size() == 6);
+    CHECK(j[task].size() == 7);
     for (const auto& [reward, s] : j[task].items()) {
       REQUIRE(s["per_seed"].size() == 2);
       double mean = 0;
@@ -71,6 +71,7 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   CHECK(md.find("Table 1") != std::string::npos);
   CHECK(md.find("Table 2") != std::string::npos);
   CHECK(md.find("| **VICtoR** |") != std::string::npos);
+  CHECK(md.find("| VICtoR, oracle MPE (ceiling) |") != std::string::npos);
 
   for (const char* png : {"learning_curves.png", "potential_tasks.png", "potential_misordered.png",
                           "potential_correct_incorrect.png"}) {
@@ -97,29 +98,60 @@ TEST_CASE("the Table 8 budgets and the reward names are those of the paper", "[e
   CHECK(rl::table8_budget(tw::task_index("reach the blue block")) == 30000);
   CHECK(rl::table8_budget(tw::task_index("open the box then open the light then open the drawer then reach the blue block")) == 500000);
   CHECK_THROWS_AS(rl::table8_budget(11), victor::schema_error);
-  CHECK(rl::reward_names().size() == 8);
+  CHECK(rl::reward_names().size() == 9);
 }
+
+namespace {
+
+// The potential `reward` gives every frame of an expert video of `task`, as TaskEnv observes it.
+std::vector<double> potentials_along(rl::RewardFunction& reward, int task, const tw::Rollout& demo) {
+  std::vector<double> phi;
+  rl::WorldObserver observer(32);
+  victor::Observation obs;
+  reward.begin(1);
+  observer.observe(demo.frames[0], false, false, obs, tw::task_motion_at(task, demo.frames[0]));
+  reward.reset(0, obs);
+  float r = 0, p = 0;
+  for (const auto& w : demo.frames) {
+    observer.observe(w, tw::task_success(task, w), false, obs, tw::task_motion_at(task, w));
+    reward.step(std::span<const victor::Observation>(&obs, 1), std::span<float>(&r, 1), std::span<float>(&p, 1));
+    phi.push_back(p);
+  }
+  return phi;
+}
+
+}  // namespace
 
 TEST_CASE("the stage reward's potential rises stage by stage along an expert video", "[experiment]") {
   const int task = tw::task_index("open the drawer then open the light");
   const auto reward = rl::RewardZoo(rl::ZooSettings{}, {"stage"}, nullptr).make("stage", task);
-  const tw::Rollout demo = tw::run_task(task, 3);
-  std::vector<double> phi;
-  {
-    rl::WorldObserver observer(32);
-    victor::Observation obs;
-    reward->begin(1);
-    observer.observe(demo.frames[0], false, false, obs);
-    reward->reset(0, obs);
-    float r = 0, p = 0;
-    for (const auto& w : demo.frames) {
-      observer.observe(w, tw::task_success(task, w), false, obs);
-      reward->step(std::span<const victor::Observation>(&obs, 1), std::span<float>(&r, 1), std::span<float>(&p, 1));
-      phi.push_back(p);
-    }
-  }
+  const std::vector<double> phi = potentials_along(*reward, task, tw::run_task(task, 3));
   CHECK(phi.front() == 0);
   CHECK(phi.back() == Approx(1));
   CHECK(std::is_sorted(phi.begin(), phi.end()));
   CHECK(std::find(phi.begin(), phi.end(), 0.5f) != phi.end());  // the middle stage is seen
+}
+
+// The ceiling reward: the core's OracleVictor on the toy world's geometric motion annotation. Along
+// expert videos (which the annotation never saw: the experts label their own frames) its potential
+// must climb from low to the goal's 1 with only small dips, e.g. where an approach curves.
+TEST_CASE("the oracle VICtoR potential climbs along the expert video of every task", "[experiment]") {
+  const rl::RewardZoo zoo(rl::ZooSettings{}, {"victor-oracle"}, nullptr);
+  for (int task = 0; task < tw::task_count; ++task)
+    for (std::uint64_t seed : {3, 4}) {
+      INFO(tw::task_names[std::size_t(task)] << ", expert seed " << seed);
+      const tw::Rollout demo = tw::run_task(task, seed);
+      REQUIRE(demo.success);
+      const auto reward = zoo.make("victor-oracle", task);
+      const std::vector<double> phi = potentials_along(*reward, task, demo);
+      double worst_dip = 0, rises = 0;
+      for (std::size_t t = 1; t < phi.size(); ++t) {
+        worst_dip = std::max(worst_dip, phi[t - 1] - phi[t]);
+        rises += phi[t] > phi[t - 1];
+      }
+      CHECK(phi.front() < 0.6);  // reach tasks start at the nearness of the block, the others near 0
+      CHECK(phi.back() == Approx(1));
+      CHECK(worst_dip < 0.05);
+      CHECK(rises / double(phi.size() - 1) > 0.75);
+    }
 }

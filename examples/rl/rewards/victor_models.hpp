@@ -1,6 +1,6 @@
 // The VICtoR reward functions of the experiments: the Stage baseline, the full model (MPE trained on
-// motion-level videos only, §4.3) with its Table 3 ablations, and `victor-task` (the same MPE
-// objective on whole-task videos, §5.1 baseline 5). Stages come from ground-truth object states, as
+// motion-level videos only, §4.3) with its Table 3 ablations, `victor-task` (the same MPE objective
+// on whole-task videos, §5.1 baseline 5) and `victor-oracle` (a perfect MPE, the ceiling). Stages come from ground-truth object states, as
 // the paper's policy training uses a ground-truth detector (§5.1).
 #pragma once
 
@@ -112,6 +112,12 @@ std::shared_ptr<RewardFunction> victor_reward(const TrainedMpe& mpe, const MpeSe
 inline std::shared_ptr<RewardFunction> stage_reward(int task) {
   using Model = RewardModel<GroundTruthStates, ExactMatch, OracleMotionEvaluator, StageOnly>;
   return std::make_shared<ModelReward<Model>>(Model{}, toy_task_knowledge(task), false);
+}
+
+// `victor-oracle`: the full pipeline with a perfect Motion Progress Evaluator, the motion and its
+// progress read off the world's geometry (toyworld::task_motion_at): the ceiling of `victor`.
+inline std::shared_ptr<RewardFunction> oracle_reward(int task) {
+  return std::make_shared<ModelReward<OracleVictor>>(OracleVictor{}, toy_task_knowledge(task), false);
 }
 
 // `victor-task`: phi = the well-posed progress of the frame towards the instruction, S(p, l^task).

@@ -20,10 +20,11 @@
 
 namespace victor::rl {
 
-// Every name `experiment --rewards` accepts, in the order of the paper's tables.
+// Every name `experiment --rewards` accepts, in the order of the paper's tables, then the ceiling.
 inline const std::vector<std::string>& reward_names() {
-  static const std::vector<std::string> names = {"sparse", "stage",  "liv",          "lorel",
-                                                 "victor-task", "victor", "victor-stage", "victor-stage-motion"};
+  static const std::vector<std::string> names = {"sparse",       "stage",  "liv",          "lorel",
+                                                 "victor-task",  "victor", "victor-stage", "victor-stage-motion",
+                                                 "victor-oracle"};
   return names;
 }
 
@@ -82,6 +83,7 @@ class RewardZoo {
   std::shared_ptr<RewardFunction> make(const std::string& name, int task) const {
     if (name == "sparse") return std::make_shared<SparseReward>();
     if (name == "stage") return stage_reward(task);
+    if (name == "victor-oracle") return oracle_reward(task);
     if (name == "victor") return victor_reward<Hierarchical>(need(victor_, name), settings_.mpe, task);
     if (name == "victor-stage") return victor_reward<StageOnly>(need(victor_, name), settings_.mpe, task);
     if (name == "victor-stage-motion") return victor_reward<StageMotion>(need(victor_, name), settings_.mpe, task);
