@@ -155,18 +155,19 @@ inline void write_learning_curves(const std::filesystem::path& path, const std::
   plot::write_figure_png(path.string(), fig);
 }
 
-// phi(o_t) of a reward function along a video of world snapshots, for one task.
+// phi(o_t) of a reward function along a video of world snapshots, for one task, observed as TaskEnv does.
 inline std::vector<double> potential_curve(RewardFunction& reward, const std::vector<tw::World>& frames, int task,
                                            int frame_size) {
   WorldObserver observer(frame_size);
   Observation obs;
   reward.begin(1);
-  observer.observe(frames.front(), tw::task_success(task, frames.front()), reward.needs_frames(), obs);
+  observer.observe(frames.front(), tw::task_success(task, frames.front()), reward.needs_frames(), obs,
+                   tw::task_motion_at(task, frames.front()));
   reward.reset(0, obs);
   std::vector<double> curve;
   float r = 0, phi = 0;
   for (const tw::World& w : frames) {
-    observer.observe(w, tw::task_success(task, w), reward.needs_frames(), obs);
+    observer.observe(w, tw::task_success(task, w), reward.needs_frames(), obs, tw::task_motion_at(task, w));
     reward.step(std::span<const Observation>(&obs, 1), std::span<float>(&r, 1), std::span<float>(&phi, 1));
     curve.push_back(phi);
   }

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiment.hpp"
+#include "report.hpp"
 #include "task_env.hpp"
 
 namespace fs = std::filesystem;
@@ -101,31 +102,10 @@ TEST_CASE("the Table 8 budgets and the reward names are those of the paper", "[e
   CHECK(rl::reward_names().size() == 9);
 }
 
-namespace {
-
-// The potential `reward` gives every frame of an expert video of `task`, as TaskEnv observes it.
-std::vector<double> potentials_along(rl::RewardFunction& reward, int task, const tw::Rollout& demo) {
-  std::vector<double> phi;
-  rl::WorldObserver observer(32);
-  victor::Observation obs;
-  reward.begin(1);
-  observer.observe(demo.frames[0], false, false, obs, tw::task_motion_at(task, demo.frames[0]));
-  reward.reset(0, obs);
-  float r = 0, p = 0;
-  for (const auto& w : demo.frames) {
-    observer.observe(w, tw::task_success(task, w), false, obs, tw::task_motion_at(task, w));
-    reward.step(std::span<const victor::Observation>(&obs, 1), std::span<float>(&r, 1), std::span<float>(&p, 1));
-    phi.push_back(p);
-  }
-  return phi;
-}
-
-}  // namespace
-
 TEST_CASE("the stage reward's potential rises stage by stage along an expert video", "[experiment]") {
   const int task = tw::task_index("open the drawer then open the light");
   const auto reward = rl::RewardZoo(rl::ZooSettings{}, {"stage"}, nullptr).make("stage", task);
-  const std::vector<double> phi = potentials_along(*reward, task, tw::run_task(task, 3));
+  const std::vector<double> phi = rl::potential_curve(*reward, tw::run_task(task, 3).frames, task, 32);
   CHECK(phi.front() == 0);
   CHECK(phi.back() == Approx(1));
   CHECK(std::is_sorted(phi.begin(), phi.end()));
@@ -143,7 +123,7 @@ TEST_CASE("the oracle VICtoR potential climbs along the expert video of every ta
       const tw::Rollout demo = tw::run_task(task, seed);
       REQUIRE(demo.success);
       const auto reward = zoo.make("victor-oracle", task);
-      const std::vector<double> phi = potentials_along(*reward, task, demo);
+      const std::vector<double> phi = rl::potential_curve(*reward, demo.frames, task, 32);
       double worst_dip = 0, rises = 0;
       for (std::size_t t = 1; t < phi.size(); ++t) {
         worst_dip = std::max(worst_dip, phi[t - 1] - phi[t]);

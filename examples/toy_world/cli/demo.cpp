@@ -1,6 +1,7 @@
 // victor-toyworld demo, the README's main demo: make the motion-level videos, train the reward model
 // on them, train PPO on "open the drawer then move the blue block to the drawer" once with the
-// `victor` reward and once with `sparse`, print both success rates and write the potential curves.
+// `victor` reward, once with `sparse` and once with `victor-oracle` (the ceiling: a perfect Motion
+// Progress Evaluator), print the three success rates and write the potential curves.
 #include <Eigen/Core>
 
 #include <chrono>
@@ -35,9 +36,9 @@ int run(const std::vector<std::string>& argv) {
   const rl::RewardZoo zoo(options.zoo, {"victor"}, &std::cerr);
   std::fprintf(stderr, "      done at %.0f s\n", elapsed());
 
-  std::fprintf(stderr, "[3/4] PPO with the victor and the sparse reward, in parallel (%ld steps each)\n",
+  std::fprintf(stderr, "[3/4] PPO with the victor, sparse and victor-oracle rewards, in parallel (%ld steps each)\n",
                std::lround(double(rl::table8_budget(task)) * options.experiment.steps_scale));
-  const std::vector<std::string> rewards = {"victor", "sparse"};
+  const std::vector<std::string> rewards = {"victor", "sparse", "victor-oracle"};
   std::vector<rl::RunResult> runs(rewards.size());
   std::mutex mutex;
   rl::RewardZoo::run_parallel(rewards.size(), options.experiment.threads, [&](std::size_t i) {
@@ -47,24 +48,26 @@ int run(const std::vector<std::string>& argv) {
                                         if (p.env_steps < next_report) return;
                                         next_report += budget / 10;
                                         const std::lock_guard lock(mutex);
-                                        std::fprintf(stderr, "      %-6s %7ld / %ld steps  training success %.2f  (%.0f s)\n",
+                                        std::fprintf(stderr, "      %-13s %7ld / %ld steps  training success %.2f  (%.0f s)\n",
                                                      rewards[i].c_str(), p.env_steps, budget, p.success_rate, elapsed());
                                       });
   });
 
   std::fprintf(stderr, "[4/4] potential curves\n");
   rl::plot::Figure f{"VICtoR potential: \"" + std::string(tw::task_names[std::size_t(task)]) + "\"", {}, 2};
-  f.charts.push_back(rl::potential_chart("expert video", tw::run_task(task, 2024).frames, task, zoo, {"victor", "stage"}));
+  f.charts.push_back(rl::potential_chart("expert video", tw::run_task(task, 2024).frames, task, zoo, {"victor", "stage", "victor-oracle"}));
   tw::World start_world;
   start_world.reset(tw::task(task).initial, 2024);
   const std::vector<tw::Motion> misordered = {tw::Motion::reach_block, tw::Motion::lift_block};
   f.charts.push_back(rl::potential_chart("misordered video (pick the block first)",
-                                         tw::run_motions(start_world, misordered, 2024).frames, task, zoo, {"victor", "stage"}));
+                                         tw::run_motions(start_world, misordered, 2024).frames, task, zoo,
+                                         {"victor", "stage", "victor-oracle"}));
   rl::plot::write_figure_png((out / "potential.png").string(), f);
   rl::write_learning_curves(out / "learning_curves.png", runs, {task}, rewards);
 
   std::printf("success rate with victor: %.2f\n", runs[0].success);
   std::printf("success rate with sparse: %.2f\n", runs[1].success);
+  std::printf("success rate with victor-oracle (the ceiling of a perfect MPE): %.2f\n", runs[2].success);
   std::printf("figures: %s, %s (%.0f s in all)\n", (out / "potential.png").string().c_str(),
               (out / "learning_curves.png").string().c_str(), elapsed());
   return 0;
@@ -72,7 +75,7 @@ int run(const std::vector<std::string>& argv) {
 
 }  // namespace
 
-VICTOR_TOYWORLD_COMMAND(demo, {"demo", "the main demo: train the reward model, then PPO with victor and with sparse",
+VICTOR_TOYWORLD_COMMAND(demo, {"demo", "the main demo: train the reward model, then PPO with victor, sparse and victor-oracle",
                                "[--out DIR] [--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] "
                                "[--per-motion N] [--reward-steps N] [--seed S]",
                                run});
