@@ -1,13 +1,16 @@
 // The victor-toyworld command: exit codes (2 usage, 1 unknown task or failure, 0 success) and its
-// outputs (a readable dataset, PNG frames and a contact sheet).
+// outputs (a readable dataset, PNG frames and a contact sheet, a learned reward model and its metrics).
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
 
 #include "dataset.hpp"
 #include "victor/io/image_io.hpp"
@@ -73,4 +76,37 @@ TEST_CASE("make-dataset writes a dataset the reader opens", "[toyworld][cli]") {
   const victor::toyworld::DatasetReader r(out, victor::toyworld::Split::train);
   CHECK(r.episode_count() > 0);
   CHECK(r.width() == 32);
+}
+
+// The learned reward's two commands on a dataset with one validation episode of each kind (episode i
+// is validation when i % 10 == 9): train-reward writes a model eval-reward reads, and eval-reward
+// prints every documented metric in its range. Bad models and options are refused by name.
+TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toyworld][cli]") {
+  const fs::path data = scratch("learn-data"), model = scratch("learn-model.safetensors"),
+                 report = scratch("learn-eval.json");
+  REQUIRE(run("make-dataset --per-motion 10 --per-task 10 --arbitrary 10 --per-misordered 10 --seed 5 --out " +
+              data.string()) == 0);
+  REQUIRE(run("train-reward --data " + data.string() + " --out " + model.string() + " --steps 3 --state-steps 3") == 0);
+  const std::string eval = "eval-reward --data " + data.string() + " --model ";
+  REQUIRE(std::system((std::string(VICTOR_TOYWORLD_CLI) + " " + eval + model.string() + " --hold-margin 6 > " +
+                       report.string() + " 2>/dev/null").c_str()) == 0);
+  std::ifstream in(report);
+  const auto j = nlohmann::json::parse(in);
+  for (const char* key : {"motion_accuracy", "state_accuracy", "potential_spearman_median"}) {
+    INFO(key);
+    REQUIRE(j.contains(key));
+    CHECK(double(j[key]) >= (std::string(key) == "potential_spearman_median" ? -1.0 : 0.0));
+    CHECK(double(j[key]) <= 1.0);
+  }
+  CHECK(j["misordered_stage_advances"] <= j["misordered_videos"]);
+  CHECK(int(j["misordered_videos"]) > 0);
+  CHECK(int(j["motion_frames"]) > 0);
+
+  CHECK(run(eval + model.string() + " --hold-margin -1") == 2);  // out of range
+  CHECK(run(eval + scratch("no-such-model.safetensors").string()) == 1);
+  const fs::path truncated = scratch("truncated.safetensors");
+  fs::copy_file(model, truncated);
+  fs::resize_file(truncated, fs::file_size(model) / 2);
+  CHECK(run(eval + truncated.string()) == 1);
+  CHECK(run("train-reward --data " + scratch("no-such-data").string() + " --out " + model.string()) == 1);
 }

@@ -81,11 +81,12 @@ std::vector<StepInfo> score_episode(const LearnedVictor& model, const TaskKnowle
 }
 
 int run(const std::vector<std::string>& argv) {
-  const cli::Args args(argv, {"--data", "--model"});
+  const cli::Args args(argv, {"--data", "--model", "--hold-margin"});
   const std::filesystem::path data_dir = args.required("--data"), model_path = args.required("--model");
   const auto schema = schemas::paper_sim();
   const SchemaMap map(*schema);
-  const LearnedReward learned = LearnedReward::load(model_path, *schema);
+  LearnedReward learned = LearnedReward::load(model_path, *schema);
+  learned.hold_margin = args.number<float>("--hold-margin", learned.hold_margin, 0.f, 1e6f);
   const LearnedVictor model = learned.reward_model();
   const DatasetReader val(data_dir, Split::validation);
 
@@ -224,4 +225,4 @@ int run(const std::vector<std::string>& argv) {
 }  // namespace victor::toyworld
 
 VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward", "measure a trained reward model on the validation split (JSON)",
-                                      "--data DIR --model MODEL.safetensors", victor::toyworld::run});
+                                      "--data DIR --model MODEL.safetensors [--hold-margin M]", victor::toyworld::run});
