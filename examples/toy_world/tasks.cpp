@@ -115,10 +115,12 @@ std::pair<Motion, float> stage_motion_at(StageKind kind, const World& w) {
       return w.holding() ? std::pair{M::lift_block, fraction(w.block().z, h, geom::picked_height)} : reach_block;
     case StageKind::move_block_to_drawer: {
       if (!w.holding()) return reach_block;
-      // Lift to the carrying height, carry over the open tray, lower onto its floor.
+      // Lift to the carrying height (the experts' lift_height, within one move), carry over the open
+      // tray, lower onto its floor.
+      const double carry = geom::lift_height - geom::step;
       if (w.over_drawer_tray(w.gripper()))
         return {M::place_block_in_drawer, 1.f - fraction(w.block().z, geom::tray_floor + h, geom::lift_height)};
-      if (w.block().z < geom::lift_height - 0.04) return {M::lift_block, fraction(w.block().z, h, geom::lift_height - 0.04)};
+      if (w.block().z < carry) return {M::lift_block, fraction(w.block().z, h, carry)};
       const Cuboid tray = w.tray();
       const Vec3 over{(tray.lo.x + tray.hi.x) / 2, (geom::cabinet.hi.y + w.drawer_front()) / 2, w.gripper().z};
       return {M::move_block_over_drawer, nearness(w.gripper(), over)};
