@@ -1,7 +1,7 @@
 // The VICtoR reward functions of the experiments: the Stage baseline, the full model (MPE trained on
 // motion-level videos only, §4.3) with its Table 3 ablations, `victor-task` (the same MPE objective
-// on whole-task videos, §5.1 baseline 5) and `victor-oracle` (a perfect MPE, the ceiling). Stages come from ground-truth object states, as
-// the paper's policy training uses a ground-truth detector (§5.1).
+// on whole-task videos, §5.1 baseline 5) and `victor-oracle` (a perfect MPE, the ceiling). Stages
+// come from ground-truth object states, as the paper's policy training uses a ground-truth detector (§5.1).
 #pragma once
 
 #include <algorithm>

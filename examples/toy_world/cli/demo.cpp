@@ -55,13 +55,13 @@ int run(const std::vector<std::string>& argv) {
 
   std::fprintf(stderr, "[4/4] potential curves\n");
   rl::plot::Figure f{"VICtoR potential: \"" + std::string(tw::task_names[std::size_t(task)]) + "\"", {}, 2};
-  f.charts.push_back(rl::potential_chart("expert video", tw::run_task(task, 2024).frames, task, zoo, {"victor", "stage", "victor-oracle"}));
+  const std::vector<std::string> curves = {"victor", "stage", "victor-oracle"};
+  f.charts.push_back(rl::potential_chart("expert video", tw::run_task(task, 2024).frames, task, zoo, curves));
   tw::World start_world;
   start_world.reset(tw::task(task).initial, 2024);
   const std::vector<tw::Motion> misordered = {tw::Motion::reach_block, tw::Motion::lift_block};
   f.charts.push_back(rl::potential_chart("misordered video (pick the block first)",
-                                         tw::run_motions(start_world, misordered, 2024).frames, task, zoo,
-                                         {"victor", "stage", "victor-oracle"}));
+                                         tw::run_motions(start_world, misordered, 2024).frames, task, zoo, curves));
   rl::plot::write_figure_png((out / "potential.png").string(), f);
   rl::write_learning_curves(out / "learning_curves.png", runs, {task}, rewards);
 
