@@ -46,24 +46,11 @@ class WorldObserver {
   explicit WorldObserver(int frame_size) : observer_(*schemas::paper_sim(), frame_size, frame_size) {}
   void observe(const tw::World& w, bool success, bool render, Observation& out,
                std::optional<std::pair<tw::Motion, float>> motion = std::nullopt) {
-    if (render) {
-      out = observer_.observe(w, success, motion);
-      return;
-    }
-    states_ = observer_.map().states(w.states());
-    out = Observation{};
-    out.states = &states_;
-    out.task_success = success;
-    if (motion) {
-      motion_ = {observer_.map().motion(motion->first), motion->second};
-      out.motion = &motion_;
-    }
+    out = render ? observer_.observe(w, success, motion) : observer_.observe_states(w, success, motion);
   }
 
  private:
   tw::Observer observer_;
-  ObjectStates states_;
-  MotionAnnotation motion_;
 };
 
 struct TaskEnvConfig {

@@ -52,13 +52,18 @@ ObjectBoxes SchemaMap::boxes(const GroundTruthBoxes& b) const {
 }
 
 const Observation& Observer::observe(const World& w, bool success, std::optional<std::pair<Motion, float>> motion) {
+  observe_states(w, success, motion);
   renderer_.render(w, frame_);
-  states_ = map_.states(w.states());
   boxes_ = map_.boxes(renderer_.boxes(w));
-  observation_ = Observation{};
   observation_.frame = frame_.view();
-  observation_.states = &states_;
   observation_.boxes = &boxes_;
+  return observation_;
+}
+
+const Observation& Observer::observe_states(const World& w, bool success, std::optional<std::pair<Motion, float>> motion) {
+  states_ = map_.states(w.states());
+  observation_ = Observation{};
+  observation_.states = &states_;
   observation_.task_success = success;
   if (motion) {
     motion_ = {map_.motion(motion->first), motion->second};

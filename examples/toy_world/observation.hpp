@@ -45,6 +45,9 @@ class Observer {
   // motion and progress) when known; `success` is the environment's success signal.
   const Observation& observe(const World& w, bool success = false,
                              std::optional<std::pair<Motion, float>> motion = std::nullopt);
+  // The same without rendering: no frame and no boxes, for rewards that read only the ground truth.
+  const Observation& observe_states(const World& w, bool success = false,
+                                    std::optional<std::pair<Motion, float>> motion = std::nullopt);
 
   const SchemaMap& map() const { return map_; }
   const Renderer& renderer() const { return renderer_; }

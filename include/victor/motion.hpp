@@ -9,6 +9,7 @@
 #include "victor/motion/mpe_model.hpp"
 #include "victor/motion/oracle_evaluator.hpp"
 #include "victor/motion/progress.hpp"
+#include "victor/motion/selection.hpp"
 #include "victor/motion/text_table.hpp"
 #include "victor/motion/trainer.hpp"
 #include "victor/motion/training_video.hpp"

@@ -109,3 +109,67 @@ TEST_CASE("the learned MPE drives a RewardModel: motions of the stage and a risi
   const StepInfo p = paper.step(e2, obs[0]);
   CHECK(p.progress <= 0.0f);
 }
+
+namespace {
+
+// A stand-in for the MPE heads with known embeddings: a frame whose first pixel is v has motion embedding
+// m = l_0 + (v / 255) (l_1 - l_0) between the two candidates' texts, and progress embedding p = m.
+struct BlendModel {
+  using scalar_type = float;
+  struct tape_type {};
+  nn::Mat<float> text;  // the two candidates' text embeddings
+  std::size_t text_dim() const { return std::size_t(text.cols()); }
+  void forward(std::span<const ImageView> frames, nn::Mat<float>& f, nn::Mat<float>& m, nn::Mat<float>& p, tape_type&) const {
+    m.resize(Eigen::Index(frames.size()), text.cols());
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const float a = float(frames[i].data[0]) / 255.0f;
+      m.row(Eigen::Index(i)) = text.row(0) + a * (text.row(1) - text.row(0));
+    }
+    f = m, p = m;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("a filtered evaluator remembers each environment of a batch until the RewardModel resets it",
+          "[learn][reward][selection]") {
+  const auto schema = test::synthetic_schema();
+  const HashTextEncoder text{.width = 16};
+  TaskKnowledge k;
+  k.schema = schema;
+  k.instruction = "move the square right then down";
+  ObjectStates env(2);
+  env[0] = 0, env[1] = 0;
+  k.stages.push_back({"move the square", 0, env, {0, 2}});
+  const Matrix candidates = motion_text_table(*schema, text);
+  BlendModel blend{.text = nn::Mat<float>(2, candidates.cols())};
+  blend.text.row(0) = candidates.row(0), blend.text.row(1) = candidates.row(2);
+
+  using Filtered = MotionProgressEvaluator<BlendModel, HashTextEncoder, NegativeL2, WellPosedConfidence, WellPosedProgress,
+                                           FilteredSelection>;
+  static_assert(MotionEvaluator<Filtered>);
+  const RewardModel<GroundTruthStates, ExactMatch, Filtered> reward(GroundTruthStates{}, ExactMatch{},
+                                                                    Filtered(blend, text, {}, {}, {}, 0.0f, {.stickiness = 0.95f}));
+  // Frames clearly showing candidate 0 (v = 0) and one slightly nearer candidate 1 (v = 140 of 255).
+  Image clear(4, 4, 3), ambiguous(4, 4, 3);
+  std::fill(clear.pixels.begin(), clear.pixels.end(), std::uint8_t(0));
+  std::fill(ambiguous.pixels.begin(), ambiguous.pixels.end(), std::uint8_t(140));
+  const Observation seen_clear{clear.view(), &env, nullptr, nullptr, false}, seen_ambiguous{ambiguous.view(), &env, nullptr, nullptr, false};
+
+  // Environment 0 has seen candidate 0 for a while, environment 1 nothing: on the ambiguous frame the first
+  // keeps motion 0 and the second, with no memory, picks motion 1.
+  auto batch = reward.begin_batch(reward.prepare(k), 2);
+  std::vector<StepInfo> out(2);
+  const std::vector<Observation> warm{seen_clear, seen_clear}, probe{seen_ambiguous, seen_ambiguous};
+  for (int t = 0; t < 4; ++t) reward.step(batch, warm, out);
+  reward.reset(batch, 1);
+  reward.step(batch, probe, out);
+  CHECK(out[0].motion == 0);
+  CHECK(out[1].motion == 1);
+  // The per-frame rule has no memory: motion 1 for both.
+  const RewardModel<GroundTruthStates, ExactMatch, MotionProgressEvaluator<BlendModel, HashTextEncoder>> paper(
+      GroundTruthStates{}, ExactMatch{}, MotionProgressEvaluator<BlendModel, HashTextEncoder>(blend, text, {}, {}, {}, 0.0f));
+  auto single = paper.begin(k);
+  for (int t = 0; t < 4; ++t) paper.step(single, seen_clear);
+  CHECK(paper.step(single, seen_ambiguous).motion == 1);
+}

@@ -1,6 +1,6 @@
 // The object-state classifier (§4.2, Appendix D.2): learns states from crops, plugs in as a StateEstimator,
-// gives unknown_state for a missing box, round-trips through a checkpoint, and with a hold margin keeps
-// an environment's states through uncertain frames.
+// gives unknown_state for a missing box, round-trips through a checkpoint, with a hold margin keeps an
+// environment's states through uncertain frames, and tunes that margin per object on labelled videos.
 #include <catch2/catch.hpp>
 
 #include "learn_config.hpp"
@@ -34,6 +34,16 @@ StateClassifier<float> trained_classifier(const Schema& schema, const HashTextEn
   train_state_classifier(model, std::span<const StateSample>(samples),
                          {.steps = test::scaled_steps(300), .batch = 32, .adam = {.lr = 3e-3}, .seed = 1});
   return model;
+}
+
+// A held-out video whose lamp is on and one whose lamp is off.
+std::pair<const TrainingVideo*, const TrainingVideo*> lamp_on_and_off(const test::SyntheticVideos& videos) {
+  const TrainingVideo* on = nullptr;
+  const TrainingVideo* off = nullptr;
+  for (const auto& v : videos.motion) (v.states[0][0] ? on : off) = &v;
+  REQUIRE(on);
+  REQUIRE(off);
+  return {on, off};
 }
 
 }  // namespace
@@ -97,11 +107,7 @@ TEST_CASE("ClassifierStates with a hold margin changes a state only on a clear p
   StateClassifier<float> model = trained_classifier(*schema, text, train);
 
   // Two frames of held-out videos whose lamps differ, both predicted right by the plain classifier.
-  const TrainingVideo* on = nullptr;
-  const TrainingVideo* off = nullptr;
-  for (const auto& v : held_out.motion) (v.states[0][0] ? on : off) = &v;
-  REQUIRE(on);
-  REQUIRE(off);
+  const auto [on, off] = lamp_on_and_off(held_out);
   auto observe = [](const TrainingVideo& v) { return Observation{v.frames[0], nullptr, &v.boxes[0], nullptr, false}; };
   const Observation seen[2] = {observe(*on), observe(*off)};
   const ClassifierStates<> plain(model);
@@ -131,4 +137,42 @@ TEST_CASE("ClassifierStates with a hold margin changes a state only on a clear p
     held.estimate(std::span(&seen[1], 1), std::span(&out, 1), ws);
     CHECK(out[0] == 0);
   }
+}
+
+TEST_CASE("tune_hold_margins picks, per object, the margin ClassifierStates scores best with", "[learn][state]") {
+  const test::SyntheticVideos train(1, 6, 4), held_out(6, 4, 0);
+  const auto schema = test::synthetic_schema();
+  const HashTextEncoder text{.width = 16};
+  const StateClassifier<float> model = trained_classifier(*schema, text, train);
+  const auto [on, off] = lamp_on_and_off(held_out);
+  StateClassifier<float>::workspace_type cws;
+  const std::vector<StateSample> lamp{{off->frames[0], off->boxes[0].box[0], 0, 0}};
+  model.forward(lamp, cws);
+  const float margin = model.margin(lamp, 0, cws);
+  REQUIRE(model.predict(lamp, 0, cws) == 0);
+
+  // Two-frame videos: the lamp is seen on, then the off frame. In a "glimpse" the label stays on (a frame that
+  // misleads, where holding pays); in a "switch" the lamp really goes off (where holding costs).
+  auto two_frames = [&](bool really_off) {
+    TrainingVideo v;
+    v.frames = {on->frames[0], off->frames[0]};
+    v.boxes = {on->boxes[0], off->boxes[0]};
+    ObjectStates second = off->states[0];
+    if (!really_off) second[0] = on->states[0][0];
+    v.states = {on->states[0], second};
+    return v;
+  };
+  const std::vector<float> candidates{margin * 2, margin / 2};
+  for (const int glimpses : {3, 1}) {
+    std::vector<TrainingVideo> videos(std::size_t(glimpses), two_frames(false));
+    videos.push_back(two_frames(true));
+    videos.push_back(two_frames(true));
+    const std::vector<float> tuned = tune_hold_margins(model, std::span<const TrainingVideo>(videos), candidates);
+    REQUIRE(tuned.size() == 2);
+    INFO("glimpses: " << glimpses);
+    CHECK(tuned[0] == (glimpses > 2 ? margin * 2 : margin / 2));  // 3 glimpses outweigh 2 switches, 1 does not
+  }
+  CHECK_THROWS_WITH(tune_hold_margins(model, std::span<const TrainingVideo>(), std::span<const float>()),
+                    Catch::Contains("no candidate"));
+  CHECK_THROWS_WITH(ClassifierStates<>(model, {}, std::vector<float>{1.0f}), Catch::Contains("1 hold margins"));
 }

@@ -18,8 +18,9 @@
 namespace fs = std::filesystem;
 
 namespace {
-int run(const std::string& args) {
-  const std::string cmd = std::string(VICTOR_TOYWORLD_CLI) + " " + args + " >/dev/null 2>&1";
+// The command's exit code; its standard output goes to `out`.
+int run(const std::string& args, const std::string& out = "/dev/null") {
+  const std::string cmd = std::string(VICTOR_TOYWORLD_CLI) + " " + args + " >" + out + " 2>/dev/null";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -88,8 +89,7 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
               data.string()) == 0);
   REQUIRE(run("train-reward --data " + data.string() + " --out " + model.string() + " --steps 3 --state-steps 3") == 0);
   const std::string eval = "eval-reward --data " + data.string() + " --model ";
-  REQUIRE(std::system((std::string(VICTOR_TOYWORLD_CLI) + " " + eval + model.string() + " --hold-margin 6 > " +
-                       report.string() + " 2>/dev/null").c_str()) == 0);
+  REQUIRE(run(eval + model.string() + " --hold-margin 6", report.string()) == 0);
   std::ifstream in(report);
   const auto j = nlohmann::json::parse(in);
   for (const char* key : {"motion_accuracy", "state_accuracy", "potential_spearman_median"}) {
@@ -101,6 +101,12 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   CHECK(j["misordered_stage_advances"] <= j["misordered_videos"]);
   CHECK(int(j["misordered_videos"]) > 0);
   CHECK(int(j["motion_frames"]) > 0);
+  CHECK(j["split"] == "validation");
+  for (const auto& m : j["state_hold_margins"]) CHECK(double(m) == 6.0);  // --hold-margin overrides the tuned ones
+
+  CHECK(run(eval + model.string() + " --split train --stickiness 0.6") == 0);
+  CHECK(run(eval + model.string() + " --split test") == 2);
+  CHECK(run(eval + model.string() + " --stickiness 1") == 2);  // must lie in [0, 1)
 
   CHECK(run(eval + model.string() + " --hold-margin -1") == 2);  // out of range
   CHECK(run(eval + scratch("no-such-model.safetensors").string()) == 1);

@@ -34,6 +34,7 @@ struct MpeSettings {
   MpeHeadConfig heads = tw::LearnedRewardSettings{}.heads;
   HashTextEncoder text = tw::LearnedRewardSettings{}.text;
   MpeTrainConfig train = tw::LearnedRewardSettings{}.mpe;
+  FilteredSelection selection = tw::LearnedRewardSettings{}.selection;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
 
@@ -103,7 +104,8 @@ inline Matrix task_text_table(const HashTextEncoder& text) {
 template <class Potential>
 std::shared_ptr<RewardFunction> victor_reward(const TrainedMpe& mpe, const MpeSettings& s, int task) {
   using Model = RewardModel<GroundTruthStates, ExactMatch, VictorEvaluator, Potential>;
-  VictorEvaluator evaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, WellPosedProgress{mpe.progress_range});
+  VictorEvaluator evaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, WellPosedProgress{mpe.progress_range},
+                            0.2f, s.selection);
   return std::make_shared<ModelReward<Model>>(Model(GroundTruthStates{}, ExactMatch{}, std::move(evaluator)),
                                               toy_task_knowledge(task), true);
 }

@@ -1,6 +1,7 @@
-// victor-toyworld eval-reward: measures a trained reward model on the validation split and prints one JSON
-// object: motion accuracy among each stage's candidates, object-state accuracy, the Spearman correlation of phi
-// with time on successful task videos, and how often misordered videos advanced the stage.
+// victor-toyworld eval-reward: measures a trained reward model on the validation split (or the train split) and
+// prints one JSON object: motion accuracy among each stage's candidates (as deployed, and the paper's per-frame
+// argmax), object-state accuracy, the Spearman correlation of phi with time on successful task videos, and how
+// often misordered videos advanced the stage.
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -81,18 +82,25 @@ std::vector<StepInfo> score_episode(const LearnedVictor& model, const TaskKnowle
 }
 
 int run(const std::vector<std::string>& argv) {
-  const cli::Args args(argv, {"--data", "--model", "--hold-margin"});
+  const cli::Args args(argv, {"--data", "--model", "--split", "--hold-margin", "--stickiness"});
   const std::filesystem::path data_dir = args.required("--data"), model_path = args.required("--model");
+  const std::string split = args.get("--split").value_or("validation");
+  if (split != "validation" && split != "train")
+    throw cli::usage_error("option --split expects validation or train, got \"" + split + "\"");
   const auto schema = schemas::paper_sim();
   const SchemaMap map(*schema);
   LearnedReward learned = LearnedReward::load(model_path, *schema);
-  learned.hold_margin = args.number<float>("--hold-margin", learned.hold_margin, 0.f, 1e6f);
+  if (args.get("--hold-margin"))
+    learned.hold_margins.assign(learned.hold_margins.size(), args.number<float>("--hold-margin", 0.f, 0.f, 1e6f));
+  learned.selection.stickiness = args.number<float>("--stickiness", learned.selection.stickiness, 0.f, 0.999f);
   const LearnedVictor model = learned.reward_model();
-  const DatasetReader val(data_dir, Split::validation);
+  const DatasetReader val(data_dir, split == "train" ? Split::train : Split::validation);
 
-  // Motion head among the candidates of every stage template holding the frame's motion; confidence on arbitrary videos.
+  // The motion among the candidates of every stage template holding the video's motion, as the reward model
+  // steps an environment through the video frame by frame (so FilteredSelection's memory counts), and the paper's
+  // per-frame argmax of the motion head beside it; confidence on arbitrary videos.
   const LearnedEvaluator& evaluator = model.evaluator();
-  std::size_t motion_right = 0, motion_total = 0, rejected = 0, arbitrary_frames = 0;
+  std::size_t motion_right = 0, per_frame_right = 0, motion_total = 0, rejected = 0, arbitrary_frames = 0;
   std::vector<std::size_t> right_of(schema->motions.size()), total_of(schema->motions.size());
   // Where in a motion the errors sit: by the frame's progress label, and which candidate wins instead.
   std::array<std::size_t, progress_bins.size()> right_in_bin{}, total_in_bin{};
@@ -108,23 +116,24 @@ int run(const std::vector<std::string>& argv) {
         k.schema = schema;
         k.stages.push_back({st.name, st.object, schema->default_states(), st.motions});
         const auto cache = evaluator.prepare(k);
-        auto ws = evaluator.make_workspace(cache, ep.obs.size());
-        std::vector<StageIndex> stages(ep.obs.size(), 0);
-        std::vector<MotionEstimate> est(ep.obs.size());
-        evaluator.evaluate(cache, ep.obs, stages, est, ws);
-        for (std::size_t i = 0; i < est.size(); ++i) {
+        auto ws = evaluator.make_workspace(cache, 1);
+        const StageIndex stage = 0;
+        for (std::size_t i = 0; i < ep.obs.size(); ++i) {
+          MotionEstimate est;
+          evaluator.evaluate(cache, std::span(&ep.obs[i], 1), std::span(&stage, 1), std::span(&est, 1), ws);
           if (kind == EpisodeKind::arbitrary) {
-            rejected += !(est[i].confidence > evaluator.lambda_c());
+            rejected += !(est.confidence > evaluator.lambda_c());
             ++arbitrary_frames;
             continue;
           }
-          // The raw argmax (eq. motion*), before the confidence gate.
-          Eigen::Index best = 0;
-          Matrix s;
-          NegativeL2{}.pairwise(ws.m.row(Eigen::Index(i)), cache.stage_motions[0], s);
-          s.row(0).maxCoeff(&best);
-          const MotionId predicted = st.motions[std::size_t(best)];
+          const MotionId predicted = st.motions[std::size_t(est.motion)];
           const bool right = predicted == ep.video.motion;
+          // The paper's raw argmax (eq. motion*), before any memory or confidence gate.
+          Eigen::Index best = 0;
+          Matrix sim;
+          NegativeL2{}.pairwise(ws.m.row(0), cache.stage_motions[0], sim);
+          sim.row(0).maxCoeff(&best);
+          per_frame_right += st.motions[std::size_t(best)] == ep.video.motion;
           motion_right += right;
           ++motion_total;
           right_of[std::size_t(ep.video.motion)] += right;
@@ -139,7 +148,7 @@ int run(const std::vector<std::string>& argv) {
     }
   }
 
-  // Object states of every validation frame whose object has a box.
+  // Object states of every frame of the split whose object has a box.
   std::size_t state_right = 0, state_total = 0;
   std::vector<std::size_t> state_right_of(schema->objects.size()), state_total_of(schema->objects.size());
   // Frame by frame, as the reward model steps an environment, so the estimator's memory of the episode counts.
@@ -159,8 +168,10 @@ int run(const std::vector<std::string>& argv) {
       }
   }
 
-  // phi against time on successful task videos; stage advances on misordered videos.
+  // phi against time on successful task videos, and the motion the whole reward model reports along them
+  // (frames whose detected stage holds the labelled motion); stage advances on misordered videos.
   std::vector<double> rho;
+  std::size_t in_task_right = 0, in_task_total = 0;
   nlohmann::json per_task = nlohmann::json::object();
   std::vector<std::vector<double>> task_rho(task_names.size());
   for (std::size_t e : val.episodes_of(EpisodeKind::task)) {
@@ -168,7 +179,17 @@ int run(const std::vector<std::string>& argv) {
     const int task = val.episode(e).task;
     const TaskKnowledge k = decompose(schema, task_names[std::size_t(task)], ep.video.states.front());
     std::vector<double> phi;
-    for (const auto& s : score_episode(model, k, ep)) phi.push_back(s.potential);
+    const auto steps = score_episode(model, k, ep);
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      phi.push_back(steps[i].potential);
+      const int label = val.label(e, i).motion;
+      if (label < 0 || steps[i].stage >= StageIndex(k.stage_count())) continue;
+      const auto& candidates = k.stages[std::size_t(steps[i].stage)].motions;
+      const MotionId truth = map.motion(Motion(label));
+      if (std::find(candidates.begin(), candidates.end(), truth) == candidates.end()) continue;
+      in_task_right += candidates[std::size_t(steps[i].motion)] == truth;
+      ++in_task_total;
+    }
     rho.push_back(spearman_with_time(phi));
     task_rho[std::size_t(task)].push_back(rho.back());
   }
@@ -203,7 +224,10 @@ int run(const std::vector<std::string>& argv) {
     if (state_total_of[c]) per_object[schema->objects[c].name] = double(state_right_of[c]) / double(state_total_of[c]);
   const nlohmann::json result = {
       {"motion_accuracy", motion_total ? double(motion_right) / double(motion_total) : 0.0},
+      {"motion_accuracy_per_frame", motion_total ? double(per_frame_right) / double(motion_total) : 0.0},
       {"motion_frames", motion_total},
+      {"motion_accuracy_in_tasks", in_task_total ? double(in_task_right) / double(in_task_total) : 0.0},
+      {"motion_frames_in_tasks", in_task_total},
       {"motion_accuracy_per_motion", per_motion},
       {"motion_accuracy_per_progress", per_bin},
       {"motion_confusions", top_confusions},
@@ -216,7 +240,10 @@ int run(const std::vector<std::string>& argv) {
       {"potential_spearman_per_task", per_task},
       {"task_videos", rho.size()},
       {"misordered_stage_advances", advanced},
-      {"misordered_videos", misordered}};
+      {"misordered_videos", misordered},
+      {"split", split},
+      {"state_hold_margins", learned.hold_margins},
+      {"stickiness", learned.selection.stickiness}};
   std::printf("%s\n", result.dump().c_str());
   return 0;
 }
@@ -225,4 +252,6 @@ int run(const std::vector<std::string>& argv) {
 }  // namespace victor::toyworld
 
 VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward", "measure a trained reward model on the validation split (JSON)",
-                                      "--data DIR --model MODEL.safetensors [--hold-margin M]", victor::toyworld::run});
+                                      "--data DIR --model MODEL.safetensors [--split validation|train] [--hold-margin M] "
+                                      "[--stickiness S]",
+                                      victor::toyworld::run});

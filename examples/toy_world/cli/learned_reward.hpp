@@ -3,9 +3,12 @@
 // file, and composed into a RewardModel with the classifier as state estimator and the MPE as evaluator.
 #pragma once
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "dataset.hpp"
 #include "observation.hpp"
@@ -22,7 +25,10 @@
 namespace victor::toyworld {
 
 using LearnedMpe = MotionProgressModel<ConvEncoder<float>>;
-using LearnedEvaluator = MotionProgressEvaluator<LearnedMpe, HashTextEncoder>;
+// Motion* through FilteredSelection, whose stickiness 0 (the default below) is the paper's per-frame argmax;
+// eval-reward --stickiness measures the filtered rule without retraining.
+using LearnedEvaluator =
+    MotionProgressEvaluator<LearnedMpe, HashTextEncoder, NegativeL2, WellPosedConfidence, WellPosedProgress, FilteredSelection>;
 using LearnedVictor = RewardModel<ClassifierStates<>, ExactMatch, LearnedEvaluator, Hierarchical>;
 
 // Architecture and training defaults, sized to train on 2 cores in under 10 minutes. Channels {16, 32, 64}
@@ -35,9 +41,15 @@ struct LearnedRewardSettings {
   MpeTrainConfig mpe{.steps = 5000, .motion_videos = 32, .arbitrary_videos = 8, .adam = {.lr = 1e-3}, .final_lr = 0.05};
   StateClassifierConfig states{};
   StateTrainConfig state_train{.steps = 6000, .batch = 64, .adam = {.lr = 1e-3}};
-  // ClassifierStates' hold_margin: a held block keeps the support it was lifted from. Clear crops give relevance
-  // margins of 16 and more, a held block's mostly below 2.
+  // ClassifierStates' hold margins, tuned per object on the training videos among these (tune_hold_margins): a
+  // held block keeps the support it was lifted from. Clear crops give relevance margins of 16 and more, a held
+  // block's mostly below 2. Checkpoints older than the tuning use the fallback for every object.
+  std::vector<float> hold_margin_candidates{0, 0.5f, 1, 1.5f, 2, 3, 4, 6, 8, 10, 12, 16};
   float state_hold_margin = 3;
+  // Motion selection: the paper's per-frame argmax. Filtering (stickiness 0.7, the best along the train split's task
+  // videos) makes the motion right on more validation frames (0.908 against 0.893 on motion videos, 0.940 against
+  // 0.926 along task videos), but PPO learned worse from a filtered reward (issue 5's notes).
+  FilteredSelection selection{.stickiness = 0};
 };
 
 // One dataset episode as a TrainingVideo: views into the reader's mapping, states and boxes in the schema's indices.
@@ -60,14 +72,33 @@ inline std::vector<TrainingVideo> episode_videos(const DatasetReader& data, Epis
   return out;
 }
 
+// The per-object hold margins in a checkpoint's metadata.
+inline std::vector<float> read_hold_margins(const safetensors::File& f, const std::filesystem::path& path, std::size_t objects) {
+  const auto it = f.metadata().find("state_hold_margins");
+  if (it == f.metadata().end()) return std::vector<float>(objects, LearnedRewardSettings{}.state_hold_margin);
+  const auto where = "checkpoint '" + path.string() + "': metadata 'state_hold_margins' ";
+  const auto j = nlohmann::json::parse(it->second, nullptr, false);
+  if (!j.is_array() || j.size() != objects)
+    throw format_error(where + "must be an array of " + std::to_string(objects) + " numbers, got '" + it->second + "'");
+  std::vector<float> out;
+  for (const auto& m : j) {
+    if (!m.is_number() || !(m.get<double>() >= 0) || !std::isfinite(m.get<double>()))
+      throw format_error(where + "holds '" + m.dump() + "', expected a finite number >= 0");
+    out.push_back(m.get<float>());
+  }
+  return out;
+}
+
 struct LearnedReward {
   HashTextEncoder text;
   LearnedMpe mpe;
   StateClassifier<float> states;
-  float hold_margin = LearnedRewardSettings{}.state_hold_margin;
+  std::vector<float> hold_margins;  // one per object
+  FilteredSelection selection = LearnedRewardSettings{}.selection;
 
   LearnedVictor reward_model() const {
-    return LearnedVictor(ClassifierStates<>(states, {}, hold_margin), ExactMatch{}, LearnedEvaluator(mpe, text));
+    return LearnedVictor(ClassifierStates<>(states, {}, hold_margins), ExactMatch{},
+                         LearnedEvaluator(mpe, text, {}, {}, {}, 0.2f, selection));
   }
 
   // One file: "mpe.*" and "state.*" tensors, the architecture and the text encoder in the metadata,
@@ -77,6 +108,7 @@ struct LearnedReward {
     safetensors::Writer w;
     w.metadata("format", "victor-learned-reward");
     w.metadata("text_encoder", to_json(text).dump());
+    w.metadata("state_hold_margins", nlohmann::json(hold_margins).dump());
     write_mpe(w, mpe, "mpe.");
     write_state_classifier(w, states, "state.");
     if (trainer) trainer->save_state(w, "mpe.");
@@ -94,8 +126,9 @@ struct LearnedReward {
       throw format_error("checkpoint '" + path.string() + "': heads of width " + std::to_string(mpe.text_dim()) +
                          " but a text encoder of width " + std::to_string(text.dim()));
     StateClassifier<float> states = read_state_classifier(f, "state.", schema, text);
-    return {text, std::move(mpe), std::move(states)};
+    return {text, std::move(mpe), states, read_hold_margins(f, path, states.object_count())};
   }
+
 };
 
 }  // namespace victor::toyworld

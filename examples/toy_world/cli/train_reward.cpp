@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cstdio>
 
+#include <nlohmann/json.hpp>
+
 #include "args.hpp"
 #include "commands.hpp"
 #include "learned_reward.hpp"
@@ -34,7 +36,8 @@ int run(const std::vector<std::string>& argv) {
   nn::Rng rng(s.mpe.seed * 7919 + 1);
   LearnedReward model = resume ? LearnedReward::load(*resume, *schema)
                                : LearnedReward{s.text, LearnedMpe(ConvEncoder<float>(s.encoder, rng), s.text.dim(), s.heads, rng),
-                                               StateClassifier<float>(*schema, s.text, s.states, rng), s.state_hold_margin};
+                                               StateClassifier<float>(*schema, s.text, s.states, rng),
+                                               std::vector<float>(schema->objects.size(), s.state_hold_margin)};
   MpeTrainer<LearnedMpe> trainer(model.mpe, motion_text_table(*schema, model.text), s.mpe, stage_rivals(*schema));
   if (resume) {
     trainer.load_state(safetensors::open(*resume), "mpe.");
@@ -46,14 +49,18 @@ int run(const std::vector<std::string>& argv) {
   std::vector<TrainingVideo> all = motion;
   all.insert(all.end(), arbitrary.begin(), arbitrary.end());
   const auto samples = state_samples(all);
-  if (!resume) train_state_classifier(model.states, std::span<const StateSample>(samples), s.state_train,
-                                                    nn::ProgressBar(s.state_train.steps, "states"));
+  if (!resume) {
+    train_state_classifier(model.states, std::span<const StateSample>(samples), s.state_train,
+                           nn::ProgressBar(s.state_train.steps, "states"));
+    model.hold_margins = tune_hold_margins(model.states, std::span<const TrainingVideo>(all),
+                                           std::span<const float>(s.hold_margin_candidates));
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   model.save(out, &trainer);
   std::printf("{\"out\": \"%s\", \"mpe_steps\": %ld, \"motion_videos\": %zu, \"arbitrary_videos\": %zu, "
-              "\"state_samples\": %zu, \"mpe_seconds\": %.1f, \"seconds\": %.1f}\n",
-              out.string().c_str(), trainer.step_count(), motion.size(), arbitrary.size(), samples.size(), mpe_seconds,
-              seconds);
+              "\"state_samples\": %zu, \"state_hold_margins\": %s, \"mpe_seconds\": %.1f, \"seconds\": %.1f}\n",
+              out.string().c_str(), trainer.step_count(), motion.size(), arbitrary.size(), samples.size(),
+              nlohmann::json(model.hold_margins).dump().c_str(), mpe_seconds, seconds);
   return 0;
 }
 

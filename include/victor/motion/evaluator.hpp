@@ -1,9 +1,9 @@
-// The learned Motion Progress Evaluator at inference (§4.3 "Inference"): motion* = argmax over the detected
-// stage's candidates of S(m, l^mo); confidence of motion* against l^n through a ConfidenceRule; the first
-// motion with progress 0 when confidence <= lambda_c; otherwise progress from S(p, l^motion). A MotionEvaluator.
+// The learned Motion Progress Evaluator at inference (§4.3 "Inference"): motion* among the detected stage's
+// candidates from S(m, l^mo) through a Selection rule (the paper's argmax, or a filter over the environment's
+// frames); confidence of motion* against l^n through a ConfidenceRule; the first motion with progress 0 when
+// confidence <= lambda_c; otherwise progress from S(p, l^motion). A MotionEvaluator.
 #pragma once
 
-#include <limits>
 #include <span>
 #include <string>
 #include <utility>
@@ -12,6 +12,7 @@
 #include "victor/concepts.hpp"
 #include "victor/motion/confidence.hpp"
 #include "victor/motion/progress.hpp"
+#include "victor/motion/selection.hpp"
 #include "victor/motion/text_table.hpp"
 #include "victor/nn/parameter.hpp"
 #include "victor/similarity/negative_l2.hpp"
@@ -19,7 +20,7 @@
 namespace victor {
 
 template <class Model, TextEncoder Text, SimilarityFunction S = NegativeL2, ConfidenceRule Confidence = WellPosedConfidence,
-          class Progress = WellPosedProgress>
+          class Progress = WellPosedProgress, class Selection = PerFrameSelection>
 class MotionProgressEvaluator {
  public:
   using T = typename Model::scalar_type;
@@ -33,17 +34,21 @@ class MotionProgressEvaluator {
     std::vector<ImageView> frames;
     nn::Mat<T> f, m, p;
     typename Model::tape_type tape;
+    std::vector<float> similarity;  // S(m, l^mo_c) of one frame's candidates
+    // Per environment of the batch (observation i of every call is environment i), what Selection remembers.
+    std::vector<typename Selection::state_type> memory;
   };
 
   MotionProgressEvaluator() = default;
   MotionProgressEvaluator(Model model, Text text, S sim = {}, Confidence confidence = {}, Progress progress = {},
-                          float lambda_c = 0.2f)
+                          float lambda_c = 0.2f, Selection selection = {})
       : model_(std::move(model)), text_(std::move(text)), sim_(std::move(sim)), confidence_(std::move(confidence)),
-        progress_(std::move(progress)), lambda_c_(lambda_c) {}
+        progress_(std::move(progress)), selection_(std::move(selection)), lambda_c_(lambda_c) {}
 
   const Model& model() const { return model_; }
   const Text& text_encoder() const { return text_; }
   float lambda_c() const { return lambda_c_; }
+  const Selection& selection() const { return selection_; }
 
   task_type prepare(const TaskKnowledge& k) const {
     if (!k.schema) throw schema_error("MotionProgressEvaluator::prepare: the task knowledge has no schema");
@@ -60,7 +65,13 @@ class MotionProgressEvaluator {
   workspace_type make_workspace(const task_type&, std::size_t n) const {
     workspace_type ws;
     ws.frames.reserve(n);
+    ws.memory.assign(n, {});
     return ws;
+  }
+
+  // Forgets what environment i of the batch has shown, for its next episode.
+  void reset(workspace_type& ws, std::size_t i) const {
+    if (i < ws.memory.size()) ws.memory[i] = {};
   }
 
   void evaluate(const task_type& t, std::span<const Observation> obs, std::span<const StageIndex> stages,
@@ -71,25 +82,26 @@ class MotionProgressEvaluator {
       ws.frames.push_back(obs[i].frame);
     }
     model_.forward(ws.frames, ws.f, ws.m, ws.p, ws.tape);
-    for (std::size_t i = 0; i < obs.size(); ++i) out[i] = estimate(t, stages[i], Eigen::Index(i), ws);
+    if (ws.memory.size() != obs.size()) ws.memory.assign(obs.size(), {});  // another batch: no memory
+    for (std::size_t i = 0; i < obs.size(); ++i) out[i] = estimate(t, stages[i], i, ws);
   }
 
-  // The estimate for row `r` of the workspace's embeddings at stage `stage` (the goal stage has no motions).
-  MotionEstimate estimate(const task_type& t, StageIndex stage, Eigen::Index r, const workspace_type& ws) const {
+ private:
+  // The estimate for environment i (row i of the workspace's embeddings) at stage `stage`; the goal stage has
+  // no motions.
+  MotionEstimate estimate(const task_type& t, StageIndex stage, std::size_t i, workspace_type& ws) const {
     if (stage < 0 || std::size_t(stage) >= t.stage_motions.size()) return {0, 0.0f, 1.0f};
     const auto& candidates = t.stage_motions[std::size_t(stage)];
-    int best = 0;
-    T s_star = -std::numeric_limits<T>::infinity();
-    for (Eigen::Index c = 0; c < candidates.rows(); ++c) {
-      const T s = sim_(ws.m.row(r), candidates.row(c));
-      if (s > s_star) s_star = s, best = int(c);
-    }
-    const float confidence = float(confidence_(float(s_star), float(sim_(ws.m.row(r), t.arbitrary.row(0)))));
+    const Eigen::Index r = Eigen::Index(i);
+    ws.similarity.resize(std::size_t(candidates.rows()));
+    for (Eigen::Index c = 0; c < candidates.rows(); ++c) ws.similarity[std::size_t(c)] = float(sim_(ws.m.row(r), candidates.row(c)));
+    const int best = selection_(std::span<const float>(ws.similarity), stage, ws.memory[i]);
+    const float s_star = ws.similarity[std::size_t(best)];
+    const float confidence = float(confidence_(s_star, float(sim_(ws.m.row(r), t.arbitrary.row(0)))));
     if (!(confidence > lambda_c_)) return {0, 0.0f, confidence};
     return {best, float(progress_(float(sim_(ws.p.row(r), candidates.row(best))))), confidence};
   }
 
- private:
   nn::Mat<T> embed(const std::vector<std::string>& texts) const {
     Matrix e;
     text_.encode(texts, e);
@@ -104,6 +116,7 @@ class MotionProgressEvaluator {
   S sim_;
   Confidence confidence_;
   Progress progress_;
+  Selection selection_;
   float lambda_c_ = 0.2f;
 };
 

@@ -97,8 +97,10 @@ class RewardModel {
   void reset(Batch& b, std::size_t i) const {
     b.matcher_.at(i) = typename Matcher::state_type{};
     b.started_[i] = 0;
-    // A state estimator that remembers per environment (ClassifierStates' hold rule) forgets it too.
+    // A state estimator or evaluator that remembers per environment (ClassifierStates' hold rule,
+    // FilteredSelection) forgets it too.
     if constexpr (requires { states_.reset(b.states_ws_, i); }) states_.reset(b.states_ws_, i);
+    if constexpr (requires { evaluator_.reset(b.evaluator_ws_, i); }) evaluator_.reset(b.evaluator_ws_, i);
   }
 
   // One step of every environment of the batch. The first step of an episode has reward 0 and

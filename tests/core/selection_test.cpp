@@ -1,0 +1,79 @@
+// Motion selection rules (§4.3 motion*): the paper's per-frame argmax and FilteredSelection, whose belief over a
+// stage's candidates is a forward filter of a sticky Markov chain. The expected beliefs are worked by hand below.
+#include <array>
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "victor/motion/selection.hpp"
+
+using namespace victor;
+
+TEST_CASE("PerFrameSelection is the argmax of the frame's similarities", "[core][selection]") {
+  PerFrameSelection select;
+  PerFrameSelection::state_type st;
+  const std::array<float, 3> s{-3.0f, -1.0f, -2.0f};
+  CHECK(select(s, 0, st) == 1);
+  const std::array<float, 3> t{-0.5f, -1.0f, -2.0f};
+  CHECK(select(t, 0, st) == 0);  // nothing remembered
+}
+
+TEST_CASE("FilteredSelection keeps its motion through one ambiguous frame and follows a lasting change",
+          "[core][selection]") {
+  const FilteredSelection select{.stickiness = 0.8f, .temperature = 1.0f};
+  FilteredSelection::state_type st;
+  const std::array<float, 2> first{-1.0f, -4.0f};  // clearly candidate 0
+  const std::array<float, 2> slightly_second{-1.5f, -1.0f};
+  CHECK(select(first, 0, st) == 0);
+  // Uniform start: belief = softmax(s) = (1, e^-3) / (1 + e^-3).
+  const float b0 = 1.0f / (1.0f + std::exp(-3.0f));
+  REQUIRE(st.belief.size() == 2);
+  CHECK(st.belief[0] == Approx(b0));
+  // One frame that slightly favours candidate 1 is not enough to leave candidate 0: prior (0.8 b0 + 0.2 / 2),
+  // evidence (e^-0.5, 1).
+  CHECK(select(slightly_second, 0, st) == 0);
+  const float p0 = 0.8f * b0 + 0.1f, p1 = 1 - p0;
+  CHECK(st.belief[0] == Approx(p0 * std::exp(-0.5f) / (p0 * std::exp(-0.5f) + p1)));
+  // The per-frame rule would have switched on that frame.
+  PerFrameSelection::state_type none;
+  CHECK(PerFrameSelection{}(slightly_second, 0, none) == 1);
+  // The evidence keeps favouring candidate 1: within a few frames it wins.
+  int frames = 0;
+  while (select(slightly_second, 0, st) == 0) REQUIRE(++frames < 10);
+  CHECK(frames >= 1);
+  CHECK(st.belief[1] > 0.5f);
+}
+
+TEST_CASE("FilteredSelection with stickiness 0 is the per-frame argmax", "[core][selection]") {
+  const FilteredSelection memoryless{.stickiness = 0.0f};
+  FilteredSelection::state_type st;
+  PerFrameSelection::state_type none;
+  const std::array<std::array<float, 3>, 4> frames{{{-1, -2, -3}, {-2.5f, -2, -3}, {-3, -2.9f, -1}, {-1, -1.1f, -5}}};
+  for (const auto& s : frames) CHECK(memoryless(s, 0, st) == PerFrameSelection{}(s, 0, none));
+}
+
+TEST_CASE("FilteredSelection restarts on a new stage and refuses a stickiness of 1 or below 0",
+          "[core][selection]") {
+  FilteredSelection select;
+  FilteredSelection::state_type st;
+  const std::array<float, 2> a{0.0f, -6.0f};
+  for (int i = 0; i < 5; ++i) CHECK(select(a, 0, st) == 0);
+  // Stage 1 has three candidates; its first frame is judged on its own, as after a reset.
+  const std::array<float, 3> b{-2.0f, -1.0f, -3.0f};
+  CHECK(select(b, 1, st) == 1);
+  CHECK(st.stage == 1);
+  CHECK(st.belief.size() == 3);
+  // A single candidate is always chosen.
+  const std::array<float, 1> one{-9.0f};
+  CHECK(select(one, 2, st) == 0);
+  CHECK(st.belief[0] == Approx(1.0f));
+
+  for (const float p : {1.0f, -0.1f, NAN}) {
+    FilteredSelection bad{.stickiness = p};
+    FilteredSelection::state_type fresh;
+    CHECK_THROWS_WITH(bad(a, 0, fresh), Catch::Contains("stickiness"));
+  }
+  FilteredSelection cold{.temperature = 0.0f};
+  FilteredSelection::state_type fresh;
+  CHECK_THROWS_WITH(cold(a, 0, fresh), Catch::Contains("temperature"));
+}
