@@ -92,7 +92,8 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   REQUIRE(run(eval + model.string() + " --hold-margin 6", report.string()) == 0);
   std::ifstream in(report);
   const auto j = nlohmann::json::parse(in);
-  for (const char* key : {"motion_accuracy", "state_accuracy", "potential_spearman_median"}) {
+  for (const char* key : {"motion_accuracy", "motion_accuracy_per_frame", "motion_accuracy_in_tasks", "motion_rejection",
+                          "arbitrary_rejection", "state_accuracy", "potential_spearman_median"}) {
     INFO(key);
     REQUIRE(j.contains(key));
     CHECK(double(j[key]) >= (std::string(key) == "potential_spearman_median" ? -1.0 : 0.0));
@@ -107,6 +108,7 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   CHECK(run(eval + model.string() + " --split train --stickiness 0.6") == 0);
   CHECK(run(eval + model.string() + " --split test") == 2);
   CHECK(run(eval + model.string() + " --stickiness 1") == 2);  // must lie in [0, 1)
+  CHECK(run(eval + model.string() + " --lambda-c 1.5") == 2);  // a confidence lies in [0, 1]
 
   CHECK(run(eval + model.string() + " --hold-margin -1") == 2);  // out of range
   CHECK(run(eval + scratch("no-such-model.safetensors").string()) == 1);

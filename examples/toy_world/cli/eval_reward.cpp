@@ -82,7 +82,7 @@ std::vector<StepInfo> score_episode(const LearnedVictor& model, const TaskKnowle
 }
 
 int run(const std::vector<std::string>& argv) {
-  const cli::Args args(argv, {"--data", "--model", "--split", "--hold-margin", "--stickiness"});
+  const cli::Args args(argv, {"--data", "--model", "--split", "--hold-margin", "--stickiness", "--lambda-c"});
   const std::filesystem::path data_dir = args.required("--data"), model_path = args.required("--model");
   const std::string split = args.get("--split").value_or("validation");
   if (split != "validation" && split != "train")
@@ -93,6 +93,7 @@ int run(const std::vector<std::string>& argv) {
   if (args.get("--hold-margin"))
     learned.hold_margins.assign(learned.hold_margins.size(), args.number<float>("--hold-margin", 0.f, 0.f, 1e6f));
   learned.selection.stickiness = args.number<float>("--stickiness", learned.selection.stickiness, 0.f, 0.999f);
+  learned.lambda_c = args.number<float>("--lambda-c", learned.lambda_c, 0.f, 1.f);
   const LearnedVictor model = learned.reward_model();
   const DatasetReader val(data_dir, split == "train" ? Split::train : Split::validation);
 
@@ -100,7 +101,7 @@ int run(const std::vector<std::string>& argv) {
   // steps an environment through the video frame by frame (so FilteredSelection's memory counts), and the paper's
   // per-frame argmax of the motion head beside it; confidence on arbitrary videos.
   const LearnedEvaluator& evaluator = model.evaluator();
-  std::size_t motion_right = 0, per_frame_right = 0, motion_total = 0, rejected = 0, arbitrary_frames = 0;
+  std::size_t motion_right = 0, per_frame_right = 0, motion_total = 0, motion_rejected = 0, rejected = 0, arbitrary_frames = 0;
   std::vector<std::size_t> right_of(schema->motions.size()), total_of(schema->motions.size());
   // Where in a motion the errors sit: by the frame's progress label, and which candidate wins instead.
   std::array<std::size_t, progress_bins.size()> right_in_bin{}, total_in_bin{};
@@ -126,6 +127,7 @@ int run(const std::vector<std::string>& argv) {
             ++arbitrary_frames;
             continue;
           }
+          motion_rejected += !(est.confidence > evaluator.lambda_c());
           const MotionId predicted = st.motions[std::size_t(est.motion)];
           const bool right = predicted == ep.video.motion;
           // The paper's raw argmax (eq. motion*), before any memory or confidence gate.
@@ -232,6 +234,7 @@ int run(const std::vector<std::string>& argv) {
       {"motion_accuracy_per_progress", per_bin},
       {"motion_confusions", top_confusions},
       {"arbitrary_rejection", arbitrary_frames ? double(rejected) / double(arbitrary_frames) : 0.0},
+      {"motion_rejection", motion_total ? double(motion_rejected) / double(motion_total) : 0.0},
       {"state_accuracy", state_total ? double(state_right) / double(state_total) : 0.0},
       {"state_predictions", state_total},
       {"state_accuracy_per_object", per_object},
@@ -243,7 +246,8 @@ int run(const std::vector<std::string>& argv) {
       {"misordered_videos", misordered},
       {"split", split},
       {"state_hold_margins", learned.hold_margins},
-      {"stickiness", learned.selection.stickiness}};
+      {"stickiness", learned.selection.stickiness},
+      {"lambda_c", learned.lambda_c}};
   std::printf("%s\n", result.dump().c_str());
   return 0;
 }
@@ -253,5 +257,5 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward", "measure a trained reward model on the validation split (JSON)",
                                       "--data DIR --model MODEL.safetensors [--split validation|train] [--hold-margin M] "
-                                      "[--stickiness S]",
+                                      "[--stickiness S] [--lambda-c C]",
                                       victor::toyworld::run});

@@ -95,10 +95,11 @@ struct LearnedReward {
   StateClassifier<float> states;
   std::vector<float> hold_margins;  // one per object
   FilteredSelection selection = LearnedRewardSettings{}.selection;
+  float lambda_c = 0.2f;  // Table 14
 
   LearnedVictor reward_model() const {
     return LearnedVictor(ClassifierStates<>(states, {}, hold_margins), ExactMatch{},
-                         LearnedEvaluator(mpe, text, {}, {}, {}, 0.2f, selection));
+                         LearnedEvaluator(mpe, text, {}, {}, {}, lambda_c, selection));
   }
 
   // One file: "mpe.*" and "state.*" tensors, the architecture and the text encoder in the metadata,
