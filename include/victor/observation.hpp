@@ -65,6 +65,9 @@ struct ObjectBoxes {
   std::array<Box, max_objects> box{};
   std::array<bool, max_objects> present{};
   std::size_t count = 0;
+
+  // Whether object c has a box to crop: found, and not empty.
+  bool found(std::size_t c) const { return c < count && present[c] && box[c].width() > 0 && box[c].height() > 0; }
 };
 
 // Ground-truth motion annotation of a frame, for the oracle evaluator and for evaluation:

@@ -101,7 +101,8 @@ int run(const std::vector<std::string>& argv) {
   // steps an environment through the video frame by frame (so FilteredSelection's memory counts), and the paper's
   // per-frame argmax of the motion head beside it; confidence on arbitrary videos.
   const LearnedEvaluator& evaluator = model.evaluator();
-  std::size_t motion_right = 0, per_frame_right = 0, motion_total = 0, motion_rejected = 0, rejected = 0, arbitrary_frames = 0;
+  std::size_t motion_right = 0, per_frame_right = 0, motion_total = 0, motion_rejected = 0, arbitrary_rejected = 0,
+              arbitrary_frames = 0;
   std::vector<std::size_t> right_of(schema->motions.size()), total_of(schema->motions.size());
   // Where in a motion the errors sit: by the frame's progress label, and which candidate wins instead.
   std::array<std::size_t, progress_bins.size()> right_in_bin{}, total_in_bin{};
@@ -123,7 +124,7 @@ int run(const std::vector<std::string>& argv) {
           MotionEstimate est;
           evaluator.evaluate(cache, std::span(&ep.obs[i], 1), std::span(&stage, 1), std::span(&est, 1), ws);
           if (kind == EpisodeKind::arbitrary) {
-            rejected += !(est.confidence > evaluator.lambda_c());
+            arbitrary_rejected += !(est.confidence > evaluator.lambda_c());
             ++arbitrary_frames;
             continue;
           }
@@ -233,7 +234,7 @@ int run(const std::vector<std::string>& argv) {
       {"motion_accuracy_per_motion", per_motion},
       {"motion_accuracy_per_progress", per_bin},
       {"motion_confusions", top_confusions},
-      {"arbitrary_rejection", arbitrary_frames ? double(rejected) / double(arbitrary_frames) : 0.0},
+      {"arbitrary_rejection", arbitrary_frames ? double(arbitrary_rejected) / double(arbitrary_frames) : 0.0},
       {"motion_rejection", motion_total ? double(motion_rejected) / double(motion_total) : 0.0},
       {"state_accuracy", state_total ? double(state_right) / double(state_total) : 0.0},
       {"state_predictions", state_total},

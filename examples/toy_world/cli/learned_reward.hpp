@@ -127,9 +127,9 @@ struct LearnedReward {
       throw format_error("checkpoint '" + path.string() + "': heads of width " + std::to_string(mpe.text_dim()) +
                          " but a text encoder of width " + std::to_string(text.dim()));
     StateClassifier<float> states = read_state_classifier(f, "state.", schema, text);
-    return {text, std::move(mpe), states, read_hold_margins(f, path, states.object_count())};
+    std::vector<float> hold_margins = read_hold_margins(f, path, states.object_count());
+    return {text, std::move(mpe), std::move(states), std::move(hold_margins)};
   }
-
 };
 
 }  // namespace victor::toyworld

@@ -71,10 +71,9 @@ class ClassifierStates {
       out[i] = ObjectStates(ws.objects);
       detector_.detect(obs[i], ws.boxes);
       for (std::size_t c = 0; c < ws.objects; ++c) {
-        const Box& b = ws.boxes.box[c];
-        if (c >= ws.boxes.count || !ws.boxes.present[c] || !(b.width() > 0 && b.height() > 0)) continue;
+        if (!ws.boxes.found(c)) continue;
         if (obs[i].frame.empty()) throw shape_error("ClassifierStates: observation " + std::to_string(i) + " has no frame");
-        ws.samples.push_back({obs[i].frame, b, ObjectId(c), 0});
+        ws.samples.push_back({obs[i].frame, ws.boxes.box[c], ObjectId(c), 0});
         ws.owner.emplace_back(i, ObjectId(c));
       }
     }
@@ -117,10 +116,9 @@ std::vector<float> tune_hold_margins(const StateClassifier<T>& classifier, std::
     samples.clear();
     truth.clear();
     for (std::size_t f = 0; f < v.frames.size() && f < v.boxes.size(); ++f)
-      for (std::size_t c = 0; c < objects && c < v.boxes[f].count; ++c) {
-        const Box& b = v.boxes[f].box[c];
-        if (!v.boxes[f].present[c] || !(b.width() > 0 && b.height() > 0)) continue;
-        samples.push_back({v.frames[f], b, ObjectId(c), 0});
+      for (std::size_t c = 0; c < objects; ++c) {
+        if (!v.boxes[f].found(c)) continue;
+        samples.push_back({v.frames[f], v.boxes[f].box[c], ObjectId(c), 0});
         truth.push_back(f < v.states.size() && c < v.states[f].size() ? v.states[f][c] : unknown_state);
       }
     if (samples.empty()) continue;

@@ -171,7 +171,7 @@ inline std::vector<StateSample> state_samples(std::span<const TrainingVideo> vid
   for (const auto& v : videos)
     for (std::size_t f = 0; f < v.frames.size() && f < v.states.size() && f < v.boxes.size(); f += frame_stride)
       for (std::size_t c = 0; c < v.states[f].size(); ++c)
-        if (v.states[f].known(c) && v.boxes[f].present[c] && v.boxes[f].box[c].width() > 0 && v.boxes[f].box[c].height() > 0)
+        if (v.states[f].known(c) && v.boxes[f].found(c))
           out.push_back({v.frames[f], v.boxes[f].box[c], ObjectId(c), v.states[f][c]});
   return out;
 }
