@@ -1,4 +1,5 @@
-// Learned components: one MPE training step (B = 32 motion + N = 8 arbitrary triplets, 64x64 frames) and
+// Learned components: one MPE training step (B = 32 motion + N = 8 arbitrary triplets, 64x64 frames, with the
+// argument's motion context lag: 0 is the paper's single frame, 2 the toy world's default) and
 // MPE inference / object-state estimation for a batch of environments, at the train-reward defaults
 // (LearnedRewardSettings: the convolutional encoder and the state classifier of victor-toyworld train-reward).
 #include <benchmark/benchmark.h>
@@ -37,9 +38,11 @@ struct Frames {
   }
 };
 
-Model default_model(std::size_t text_dim) {
+Model default_model(std::size_t text_dim, int context_lag = defaults.heads.context_lag) {
   nn::Rng rng(0);
-  return Model(ConvEncoder<float>(defaults.encoder, rng), text_dim, defaults.heads, rng);
+  MpeHeadConfig heads = defaults.heads;
+  heads.context_lag = context_lag;
+  return Model(ConvEncoder<float>(defaults.encoder, rng), text_dim, heads, rng);
 }
 
 void BM_learn_mpe_train_step(benchmark::State& state) {
@@ -47,14 +50,14 @@ void BM_learn_mpe_train_step(benchmark::State& state) {
   const HashTextEncoder text;
   Matrix table(16, Eigen::Index(text.dim()));
   table.setRandom();
-  Model model = default_model(text.dim());
+  Model model = default_model(text.dim(), int(state.range(0)));
   auto config = defaults.mpe;
   config.steps = 1 << 30;
   MpeTrainer trainer(model, table, config);
   for (auto _ : state) benchmark::DoNotOptimize(trainer.step(data.motion, data.arbitrary).total);
-  state.SetItemsProcessed(state.iterations() * 120);  // frames per step
+  state.SetItemsProcessed(state.iterations() * 120);  // triplet frames per step (the context frames are not counted)
 }
-BENCHMARK(BM_learn_mpe_train_step)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_learn_mpe_train_step)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
 
 void BM_learn_mpe_evaluate(benchmark::State& state) {
   const Frames data(8);

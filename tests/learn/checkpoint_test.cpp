@@ -49,6 +49,30 @@ TEST_CASE("an MPE checkpoint rebuilds the same model, architecture included", "[
   CHECK(p1 == p2);
 }
 
+TEST_CASE("an MPE checkpoint keeps the motion context's lag; files from before it read as the single frame",
+          "[learn][checkpoint]") {
+  nn::Rng rng(2);
+  Model m(PixelEncoder<float>({.input = 8, .hidden = {}, .dim = 10}, rng), 6, {.hidden = {7}, .context_lag = 3}, rng);
+  const auto f = safetensors::from_bytes(model_bytes(m), "context");
+  const Model back = read_mpe<PixelEncoder<float>>(f, "mpe.");
+  CHECK(back.context_lag() == 3);
+  test::SyntheticVideos v(1, 1, 0);
+  const auto& frames = v.motion[0].frames;
+  const std::vector<ImageView> context(frames.rbegin(), frames.rend());
+  nn::Mat<float> f1, m1, p1, f2, m2, p2;
+  Model::tape_type t1, t2;
+  m.forward(frames, context, f1, m1, p1, t1);
+  back.forward(frames, context, f2, m2, p2, t2);
+  CHECK(m1 == m2);
+  CHECK(p1 == p2);
+
+  Model single = make_model(1);
+  safetensors::Writer w;
+  write_mpe(w, single, "mpe.");
+  w.metadata("mpe.heads", R"({"hidden": [7], "activation": "relu"})");  // as written before motion contexts
+  CHECK(read_mpe<PixelEncoder<float>>(safetensors::from_bytes(w.to_bytes(), "old"), "mpe.").context_lag() == 0);
+}
+
 TEST_CASE("bad MPE checkpoints give clear errors", "[learn][checkpoint]") {
   Model m = make_model(1);
   SECTION("wrong names") {
@@ -80,6 +104,8 @@ TEST_CASE("bad MPE checkpoints give clear errors", "[learn][checkpoint]") {
                               {"mpe.encoder", R"({"input": "big", "hidden": [], "dim": 3, "activation": "relu"})"},
                               {"mpe.heads", R"({"hidden": [], "activation": "swish"})"}, {"mpe.text_dim", "-4"}, {"mpe.encoder_type", "conv"},
                               {"mpe.heads", R"({"hidden": [0], "activation": "relu"})"},
+                              {"mpe.heads", R"({"hidden": [], "activation": "relu", "context_lag": -1})"},
+                              {"mpe.heads", R"({"hidden": [], "activation": "relu", "context_lag": "two"})"},
                               {"mpe.encoder", R"({"input": 100000, "hidden": [], "dim": 3, "activation": "relu"})"}}) {
       INFO(key << " = " << value);
       safetensors::Writer w;

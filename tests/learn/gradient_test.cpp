@@ -1,5 +1,9 @@
-// The MPE's analytic gradients (§4.3 losses through both heads and the trainable pixel encoder) against
-// central finite differences in double precision.
+// The MPE's analytic gradients (§4.3 losses through both heads and the trainable pixel encoder, with and without
+// a motion context) against central finite differences in double precision.
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include <catch2/catch.hpp>
 
 #include "gradient_check.hpp"
@@ -17,18 +21,18 @@ namespace {
 
 struct Fixture {
   std::vector<Image> images;
-  std::vector<ImageView> views;
+  std::vector<ImageView> views, context;  // context: each frame's context frame, for a context lag
   std::vector<TripletLabel> labels{{0, 2, true}, {1, 0, true}, {2, 1, true}, {3, 1, false}, {3, 0, false}};
   nn::Mat<double> text;
 
   Fixture() {
     nn::Rng rng(11);
-    for (std::size_t i = 0; i < 3 * labels.size(); ++i) {
+    for (std::size_t i = 0; i < 6 * labels.size(); ++i) {
       Image im(12, 10);
       for (auto& px : im.pixels) px = std::uint8_t(rng.index(256));
       images.push_back(std::move(im));
     }
-    for (const auto& im : images) views.push_back(im.view());
+    for (std::size_t i = 0; i < images.size(); ++i) (i < 3 * labels.size() ? views : context).push_back(images[i].view());
     text.resize(4, 6);
     nn::fill_uniform(text, 1.5, rng);
   }
@@ -40,15 +44,16 @@ void check_gradients(Model& model, const S& sim, const MpeLossWeights& w, double
   Fixture fx;
   nn::Parameters<double> params;
   model.collect(params);
+  const auto context = model.context_lag() ? std::span<const ImageView>(fx.context) : std::span<const ImageView>();
   auto loss = [&] {
     nn::Mat<double> F, M, P, dF, dM, dP;
     typename Model::tape_type tape;
-    model.forward(fx.views, F, M, P, tape);
+    model.forward(fx.views, context, F, M, P, tape);
     return mpe_losses(sim, F, M, P, fx.text, fx.labels, w, dF, dM, dP).total;
   };
   nn::Mat<double> F, M, P, dF, dM, dP;
   typename Model::tape_type tape;
-  model.forward(fx.views, F, M, P, tape);
+  model.forward(fx.views, context, F, M, P, tape);
   const auto L = mpe_losses(sim, F, M, P, fx.text, fx.labels, w, dF, dM, dP);
   REQUIRE(L.total > 0);
   nn::zero_grad(params);
@@ -63,16 +68,45 @@ const MpeLossWeights term_weights[] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1
 
 }  // namespace
 
-TEST_CASE("each MPE loss and L_total: analytic gradients of heads and pixel encoder match finite differences",
+// With a motion context the encoder's gradient comes through both the frame and its context frame.
+TEST_CASE("each MPE loss and L_total, with and without a motion context: analytic gradients of heads and pixel "
+          "encoder match finite differences",
           "[learn][gradient]") {
-  for (const auto& w : term_weights) {
-    INFO("weights " << w.tcn << " " << w.mcn << " " << w.lfcn);
-    nn::Rng rng(5);
-    PixelEncoder<double> enc({.input = 4, .hidden = {7}, .dim = 8, .activation = nn::Activation::tanh}, rng);
-    MotionProgressModel<PixelEncoder<double>> model(enc, 6, {.hidden = {9}, .activation = nn::Activation::gelu}, rng);
-    check_gradients(model, NegativeL2{}, w);
-    check_gradients(model, Cosine{}, w);
-  }
+  for (int lag : {0, 2})
+    for (const auto& w : term_weights) {
+      INFO("context lag " << lag << ", weights " << w.tcn << " " << w.mcn << " " << w.lfcn);
+      nn::Rng rng(5);
+      PixelEncoder<double> enc({.input = 4, .hidden = {7}, .dim = 8, .activation = nn::Activation::tanh}, rng);
+      MotionProgressModel<PixelEncoder<double>> model(
+          enc, 6, {.hidden = {9}, .activation = nn::Activation::gelu, .context_lag = lag}, rng);
+      check_gradients(model, NegativeL2{}, w);
+      check_gradients(model, Cosine{}, w);
+    }
+}
+
+TEST_CASE("a frozen encoder with a motion context trains the heads with exact gradients", "[learn][gradient]") {
+  nn::Rng rng(10);
+  using Enc = Frozen<PixelEncoder<double>>;
+  MotionProgressModel<Enc, double> frozen(Enc(PixelEncoder<double>({.input = 4, .hidden = {}, .dim = 8}, rng)), 6,
+                                          {.hidden = {}, .context_lag = 1}, rng);
+  check_gradients(frozen, Cosine{}, {});
+}
+
+TEST_CASE("a motion context needs one context frame per frame", "[learn][gradient]") {
+  nn::Rng rng(12);
+  Fixture fx;
+  nn::Mat<double> F, M, P;
+  MotionProgressModel<PixelEncoder<double>> with(PixelEncoder<double>({.input = 4, .hidden = {}, .dim = 8}, rng), 6,
+                                                 {.hidden = {}, .context_lag = 3}, rng);
+  MotionProgressModel<PixelEncoder<double>>::tape_type tape;
+  CHECK_THROWS_WITH(with.forward(fx.views, F, M, P, tape), Catch::Contains("0 context frames for 15 frames at context lag 3"));
+  CHECK_THROWS_AS(with.forward(fx.views, std::span<const ImageView>(fx.context).first(4), F, M, P, tape), shape_error);
+  MotionProgressModel<PixelEncoder<double>> without(PixelEncoder<double>({.input = 4, .hidden = {}, .dim = 8}, rng), 6,
+                                                    {.hidden = {}}, rng);
+  CHECK_THROWS_AS(without.forward(fx.views, fx.context, F, M, P, tape), shape_error);
+  CHECK_THROWS_AS(MotionProgressModel<PixelEncoder<double>>(PixelEncoder<double>({.input = 4, .hidden = {}, .dim = 8}, rng),
+                                                            6, {.hidden = {}, .context_lag = -1}, rng),
+                  shape_error);
 }
 
 TEST_CASE("the convolutional encoder's im2col/col2im backward matches finite differences", "[learn][gradient]") {
@@ -84,6 +118,55 @@ TEST_CASE("the convolutional encoder's im2col/col2im backward matches finite dif
   }
   nn::Rng rng(1);
   CHECK_THROWS_AS(ConvEncoder<double>({.input = 2, .channels = {4}, .kernel = 5, .stride = 1, .pad = 0}, rng), shape_error);
+}
+
+TEST_CASE("a batch large enough for parallel blocks gives exact gradients and the same bits on any number of threads",
+          "[learn][gradient]") {
+  nn::Rng rng(7);
+  ConvEncoder<double> enc({.input = 6, .channels = {3, 4}, .kernel = 3, .stride = 2, .pad = 1, .hidden = {}, .dim = 5}, rng);
+  std::vector<Image> images;
+  for (int i = 0; i < 37; ++i) {  // above nn::conv_parallel_images, in blocks of 9 and 10 images
+    Image im(6, 6);
+    for (auto& px : im.pixels) px = std::uint8_t(rng.index(256));
+    images.push_back(std::move(im));
+  }
+  std::vector<ImageView> views;
+  for (const auto& im : images) views.push_back(im.view());
+  nn::Mat<double> weights(37, 5);  // loss = sum of f * weights
+  nn::fill_uniform(weights, 1.0, rng);
+  nn::Parameters<double> params;
+  enc.collect(params, "");
+  auto loss = [&] {
+    nn::Mat<double> f;
+    ConvEncoder<double>::tape_type tape;
+    enc.forward(views, f, tape);
+    return (f.array() * weights.array()).sum();
+  };
+  auto gradients = [&] {
+    nn::Mat<double> f;
+    ConvEncoder<double>::tape_type tape;
+    enc.forward(views, f, tape);
+    nn::zero_grad(params);
+    enc.backward(tape, weights);
+    std::vector<nn::Mat<double>> out;
+    for (const auto& p : params) out.push_back(*p.grad);
+    return std::make_pair(f, out);
+  };
+#ifdef _OPENMP
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const auto serial = gradients();
+  omp_set_num_threads(3);
+  const auto parallel = gradients();
+  omp_set_num_threads(threads);
+  CHECK(serial.first == parallel.first);
+  for (std::size_t i = 0; i < params.size(); ++i) CHECK(serial.second[i] == parallel.second[i]);
+#endif
+  gradients();
+  std::string where;
+  const double err = test::max_gradient_error(params, loss, 1e-5, 1e-5, &where);
+  INFO("worst: " << where);
+  CHECK(err < 1e-4);
 }
 
 TEST_CASE("a frozen encoder trains the heads only, with exact gradients", "[learn][gradient]") {

@@ -48,6 +48,15 @@ double spearman(const std::vector<float>& y) {
   return da > 0 && db > 0 ? num / std::sqrt(da * db) : 0;
 }
 
+// One stage whose motions are "right" then "down" (synthetic motions 0 and 2), in the object states `env`.
+TaskKnowledge right_then_down(const ObjectStates& env) {
+  TaskKnowledge k;
+  k.schema = test::synthetic_schema();
+  k.instruction = "move the square right then down";
+  k.stages.push_back({"move the square", 0, env, {0, 2}});
+  return k;
+}
+
 }  // namespace
 
 TEST_CASE("the learned MPE drives a RewardModel: motions of the stage and a rising potential", "[learn][reward]") {
@@ -110,6 +119,38 @@ TEST_CASE("the learned MPE drives a RewardModel: motions of the stage and a risi
   CHECK(p.progress <= 0.0f);
 }
 
+TEST_CASE("with a motion context the evaluator gives each environment the embedding of its frame lag steps back",
+          "[learn][reward]") {
+  const test::SyntheticVideos videos(3, 1, 0);
+  const HashTextEncoder text{.width = 16};
+  nn::Rng rng(5);
+  const Model model(PixelEncoder<float>({.input = 16, .hidden = {}, .dim = 12}, rng), text.dim(), {.hidden = {8}, .context_lag = 2}, rng);
+  ObjectStates env(2);
+  env[0] = 0, env[1] = 0;
+  const Evaluator evaluator(model, text);
+  const auto task = evaluator.prepare(right_then_down(env));
+  auto ws = evaluator.make_workspace(task, 2);
+  // Environment 0 plays video 0 throughout; environment 1 plays video 2 and restarts it at frame 5.
+  const auto& a = videos.motion[0].frames;
+  const auto& b = videos.motion[2].frames;
+  const std::vector<StageIndex> stages{0, 0};
+  std::vector<MotionEstimate> out(2);
+  for (std::size_t t = 0; t < a.size(); ++t) {
+    INFO("frame " << t);
+    if (t == 5) evaluator.reset(ws, 1);
+    const std::size_t u = t < 5 ? t : t - 5;  // environment 1's frame in its episode
+    const std::vector<Observation> obs{{a[t], &env, nullptr, nullptr, false}, {b[u], &env, nullptr, nullptr, false}};
+    evaluator.evaluate(task, obs, stages, out, ws);
+    // The reference: the model on each frame with its context frame, as the trainer pairs them.
+    const std::vector<ImageView> frames{a[t], b[u]}, context{a[t >= 2 ? t - 2 : 0], b[u >= 2 ? u - 2 : 0]};
+    nn::Mat<float> f, m, p;
+    Model::tape_type tape;
+    model.forward(frames, context, f, m, p, tape);
+    CHECK((ws.m - m).cwiseAbs().maxCoeff() < 1e-5f);
+    CHECK((ws.p - p).cwiseAbs().maxCoeff() < 1e-5f);
+  }
+}
+
 namespace {
 
 // A stand-in for the MPE heads with known embeddings: a frame whose first pixel is v has motion embedding
@@ -133,15 +174,11 @@ struct BlendModel {
 
 TEST_CASE("a filtered evaluator remembers each environment of a batch until the RewardModel resets it",
           "[learn][reward][selection]") {
-  const auto schema = test::synthetic_schema();
   const HashTextEncoder text{.width = 16};
-  TaskKnowledge k;
-  k.schema = schema;
-  k.instruction = "move the square right then down";
   ObjectStates env(2);
   env[0] = 0, env[1] = 0;
-  k.stages.push_back({"move the square", 0, env, {0, 2}});
-  const Matrix candidates = motion_text_table(*schema, text);
+  const TaskKnowledge k = right_then_down(env);
+  const Matrix candidates = motion_text_table(*k.schema, text);
   BlendModel blend{.text = nn::Mat<float>(2, candidates.cols())};
   blend.text.row(0) = candidates.row(0), blend.text.row(1) = candidates.row(2);
 

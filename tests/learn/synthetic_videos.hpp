@@ -1,6 +1,7 @@
 // Test helper: a tiny synthetic world for learning tests. A red square moves right, left, down or up,
 // each along its own band of a noisy grey 16x16 frame (four motions), or jitters (arbitrary movement); a
 // lamp (off/on) and a door (closed/open) are drawn with ground-truth boxes and states for the classifier.
+// With `shared_band`, right and left run along the same band: only the direction tells them apart.
 #pragma once
 
 #include <memory>
@@ -49,7 +50,7 @@ struct SyntheticVideos {
     return *images.back();
   }
 
-  TrainingVideo video(nn::Rng& rng, MotionId motion) {
+  TrainingVideo video(nn::Rng& rng, MotionId motion, bool shared_band) {
     TrainingVideo v;
     v.motion = motion;
     const bool lamp = rng.uniform() < 0.5, door = rng.uniform() < 0.5;
@@ -60,7 +61,7 @@ struct SyntheticVideos {
       double x = 0, y = 0;
       switch (motion) {
         case 0: x = 4 + s, y = 1 + c; break;
-        case 1: x = 12 - s, y = 11.5 + c; break;
+        case 1: x = 12 - s, y = (shared_band ? 1 : 11.5) + c; break;
         case 2: x = 0.5 + c, y = 4 + s; break;
         case 3: x = 11.5 + c, y = 12 - s; break;
         default: x = 6 + 2 * c + rng.uniform(-1.5, 1.5), y = 6 + 2 * a + rng.uniform(-1.5, 1.5);
@@ -75,11 +76,11 @@ struct SyntheticVideos {
     return v;
   }
 
-  SyntheticVideos(std::uint64_t seed, int per_motion, int arbitrary_count) {
+  SyntheticVideos(std::uint64_t seed, int per_motion, int arbitrary_count, bool shared_band = false) {
     nn::Rng rng(seed);
     for (int i = 0; i < per_motion; ++i)
-      for (MotionId m = 0; m < 4; ++m) motion.push_back(video(rng, m));
-    for (int i = 0; i < arbitrary_count; ++i) arbitrary.push_back(video(rng, arbitrary_motion));
+      for (MotionId m = 0; m < 4; ++m) motion.push_back(video(rng, m, shared_band));
+    for (int i = 0; i < arbitrary_count; ++i) arbitrary.push_back(video(rng, arbitrary_motion, shared_band));
   }
 };
 

@@ -54,7 +54,7 @@ inline float progress_range(const VictorMpe& mpe, const Matrix& text, const Vide
   for (const auto& v : videos.videos) first.push_back(v.frames.front()), label.push_back(v.motion);
   nn::Mat<float> f, m, p;
   VictorMpe::tape_type tape;
-  mpe.forward(first, f, m, p, tape);
+  mpe.forward(first, mpe.context_lag() ? std::span<const ImageView>(first) : std::span<const ImageView>(), f, m, p, tape);
   std::vector<double> sum(std::size_t(text.rows()), 0.0), count(std::size_t(text.rows()), 0.0);
   for (Eigen::Index i = 0; i < p.rows(); ++i) {
     const auto mo = std::size_t(label[std::size_t(i)]);
@@ -98,6 +98,13 @@ inline Matrix task_text_table(const HashTextEncoder& text) {
   Matrix out;
   text.encode(texts, out);
   return out;
+}
+
+// `victor-task` as the paper trains it: the MPE on task videos, each frame alone. Its potential is the progress
+// of one frame towards the whole instruction, with no motion to tell apart, so it has no motion context.
+inline TrainedMpe train_task_mpe(MpeSettings s, const VideoSet& tasks, const VideoSet& arbitrary) {
+  s.heads.context_lag = 0;
+  return train_mpe(s, task_text_table(s.text), tasks, arbitrary);
 }
 
 // The VICtoR pipeline for one task: ground-truth states -> ExactMatch stage -> learned MPE -> Potential.

@@ -247,6 +247,7 @@ int run(const std::vector<std::string>& argv) {
       {"misordered_videos", misordered},
       {"split", split},
       {"state_hold_margins", learned.hold_margins},
+      {"context_lag", learned.mpe.context_lag()},
       {"stickiness", learned.selection.stickiness},
       {"lambda_c", learned.lambda_c}};
   std::printf("%s\n", result.dump().c_str());

@@ -34,9 +34,12 @@ using LearnedVictor = RewardModel<ClassifierStates<>, ExactMatch, LearnedEvaluat
 // Architecture and training defaults, sized to train on 2 cores in under 10 minutes. Channels {16, 32, 64}
 // reached 0.89 motion accuracy where {8, 16, 32} reached 0.84, and a 256-wide f with 256-wide heads 0.88;
 // drawing every negative among a motion's stage rivals (rival_negatives = 1) fell to 0.86 (notes/issue4.md).
+// A motion context of 2 frames raised it to 0.97: single frames cannot tell lifting the block from placing it
+// down, or moving it from placing it, since only the direction differs. Its encoder pass over the context frames
+// doubles a step's arithmetic, which the convolutions' parallel blocks win back on 2 cores.
 struct LearnedRewardSettings {
   ConvEncoderConfig encoder{.input = 64, .channels = {16, 32, 64}, .kernel = 4, .stride = 2, .pad = 1, .hidden = {}, .dim = 128};
-  MpeHeadConfig heads{.hidden = {128}};
+  MpeHeadConfig heads{.hidden = {128}, .context_lag = 2};
   HashTextEncoder text{};
   MpeTrainConfig mpe{.steps = 5000, .motion_videos = 32, .arbitrary_videos = 8, .adam = {.lr = 1e-3}, .final_lr = 0.05};
   StateClassifierConfig states{};

@@ -13,7 +13,7 @@ namespace victor::toyworld {
 namespace {
 
 int run(const std::vector<std::string>& argv) {
-  const cli::Args args(argv, {"--data", "--out", "--steps", "--state-steps", "--seed", "--resume", "--lr"},
+  const cli::Args args(argv, {"--data", "--out", "--steps", "--state-steps", "--seed", "--resume", "--lr", "--context-lag"},
                        {"--no-tcn", "--no-mcn", "--no-lfcn"});
   const std::filesystem::path data_dir = args.required("--data"), out = args.required("--out");
   LearnedRewardSettings s;
@@ -21,6 +21,7 @@ int run(const std::vector<std::string>& argv) {
   s.state_train.steps = args.number<long>("--state-steps", s.state_train.steps, 0, 10'000'000);
   s.mpe.seed = s.state_train.seed = args.number<std::uint64_t>("--seed", 0, 0, ~std::uint64_t(0));
   s.mpe.adam.lr = args.number<double>("--lr", s.mpe.adam.lr, 1e-7, 1.0);
+  s.heads.context_lag = args.number<int>("--context-lag", s.heads.context_lag, 0, 1000);
   s.mpe.weights = {.tcn = args.flag("--no-tcn") ? 0.0 : 1.0, .mcn = args.flag("--no-mcn") ? 0.0 : 1.0,
                    .lfcn = args.flag("--no-lfcn") ? 0.0 : 1.0};
 
@@ -69,5 +70,5 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(train_reward, {"train-reward", "train the MPE and the object-state classifier on motion videos",
                                        "--data DIR --out MODEL.safetensors [--steps N] [--state-steps N] [--seed S] "
-                                       "[--lr LR] [--resume MODEL.safetensors] [--no-tcn] [--no-mcn] [--no-lfcn]",
+                                       "[--lr LR] [--context-lag K] [--resume MODEL.safetensors] [--no-tcn] [--no-mcn] [--no-lfcn]",
                                        victor::toyworld::run});

@@ -3,8 +3,10 @@
 // TrainableImageEncoder. Translation-equivariant, so it sees a gripper next to a block anywhere on the table.
 #pragma once
 
+#include <array>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "victor/nn/linear.hpp"
@@ -23,6 +25,28 @@ struct ConvEncoderConfig {
 };
 
 namespace nn {
+
+// Large batches are cut into this many blocks of whole images, each on its own OpenMP thread, and the
+// weight gradients of the blocks summed in block order: the same bits whatever the number of threads.
+inline constexpr int conv_blocks = 4;
+inline constexpr Eigen::Index conv_parallel_images = 32;  // smaller batches (one step of a few environments) run serially
+
+// f(0) ... f(n - 1), on OpenMP threads when `parallel`. The serial path opens no OpenMP region at all: Eigen
+// inside even an inactive one starts a nested team of fresh threads for every product it parallelises.
+template <class F>
+void for_each_index(Eigen::Index n, bool parallel, F&& f) {
+  if (parallel) {
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index i = 0; i < n; ++i) f(i);
+  } else {
+    for (Eigen::Index i = 0; i < n; ++i) f(i);
+  }
+}
+
+// Images [first, last) of block b of a batch.
+inline std::pair<Eigen::Index, Eigen::Index> conv_block(Eigen::Index images, int b) {
+  return {images * b / conv_blocks, images * (b + 1) / conv_blocks};
+}
 
 // A 2-D convolution on images stored as pixel rows: an activation is (images·height·width) x channels,
 // row-major, so one image's block of rows is its HWC layout. weight is [out, kernel·kernel·in] with the
@@ -45,8 +69,9 @@ struct Conv2d {
   // patches: (images·out_h·out_w) x (k·k·in), zero outside the image.
   void im2col(const Mat<T>& x, Eigen::Index images, Mat<T>& patches) const {
     const int oh = out_h(), ow = out_w();
-    patches.setZero(images * oh * ow, Eigen::Index(k) * k * in_c);
-    for (Eigen::Index n = 0; n < images; ++n)
+    patches.resize(images * oh * ow, Eigen::Index(k) * k * in_c);
+    for_each_index(images, images >= conv_parallel_images, [&](Eigen::Index n) {
+      patches.middleRows(n * oh * ow, oh * ow).setZero();
       for (int oy = 0; oy < oh; ++oy)
         for (int ox = 0; ox < ow; ++ox) {
           T* row = patches.row((n * oh + oy) * ow + ox).data();
@@ -61,12 +86,14 @@ struct Conv2d {
             }
           }
         }
+    });
   }
   // The adjoint of im2col: every patch entry is added back to the input pixel it came from.
   void col2im(const Mat<T>& dpatches, Eigen::Index images, Mat<T>& dx) const {
     const int oh = out_h(), ow = out_w();
-    dx.setZero(images * in_h * in_w, in_c);
-    for (Eigen::Index n = 0; n < images; ++n)
+    dx.resize(images * in_h * in_w, in_c);
+    for_each_index(images, images >= conv_parallel_images, [&](Eigen::Index n) {  // image n's patches add only to its pixels
+      dx.middleRows(n * in_h * in_w, Eigen::Index(in_h) * in_w).setZero();
       for (int oy = 0; oy < oh; ++oy)
         for (int ox = 0; ox < ow; ++ox) {
           const T* row = dpatches.row((n * oh + oy) * ow + ox).data();
@@ -82,6 +109,44 @@ struct Conv2d {
             }
           }
         }
+    });
+  }
+
+  // pre = patches W^T + b, block by block.
+  void forward(const Mat<T>& patches, Eigen::Index images, Mat<T>& pre) const {
+    pre.resize(patches.rows(), out_c);
+    const Eigen::Index per = images ? patches.rows() / images : 0;
+    for_each_index(conv_blocks, images >= conv_parallel_images, [&](Eigen::Index b) {
+      const auto [first, last] = conv_block(images, int(b));
+      auto out = pre.middleRows(first * per, (last - first) * per);
+      out.noalias() = patches.middleRows(first * per, (last - first) * per) * linear.weight.transpose();
+      out.rowwise() += linear.bias.row(0);
+    });
+  }
+
+  // Accumulates dL/dW += dpre^T patches and dL/db (each block's part, summed in block order); writes
+  // dL/dpatches = dpre W when `dpatches` is given.
+  void backward(const Mat<T>& patches, const Mat<T>& dpre, Eigen::Index images, Mat<T>* dpatches) {
+    const Eigen::Index per = images ? patches.rows() / images : 0;
+    std::array<Mat<T>, conv_blocks> dw;
+    std::array<Mat<T>, conv_blocks> db;
+    if (dpatches) dpatches->resize(patches.rows(), patches.cols());
+    for_each_index(conv_blocks, images >= conv_parallel_images, [&](Eigen::Index b) {
+      const auto [first, last] = conv_block(images, int(b));
+      const auto rows = dpre.middleRows(first * per, (last - first) * per);
+      if (first == last) {
+        dw[std::size_t(b)].setZero(linear.weight.rows(), linear.weight.cols());
+        db[std::size_t(b)].setZero(1, linear.weight.rows());
+        return;
+      }
+      dw[std::size_t(b)].noalias() = rows.transpose() * patches.middleRows(first * per, (last - first) * per);
+      db[std::size_t(b)] = rows.colwise().sum();
+      if (dpatches) dpatches->middleRows(first * per, (last - first) * per).noalias() = rows * linear.weight;
+    });
+    for (int b = 0; b < conv_blocks; ++b) {
+      linear.weight_grad += dw[std::size_t(b)];
+      linear.bias_grad += db[std::size_t(b)];
+    }
   }
 
   void collect(Parameters<T>& out, const std::string& prefix) {
@@ -100,7 +165,10 @@ class ConvEncoder {
     nn::Mat<T> pixels;  // (images·input·input) x 3: the frames as pixel rows
     std::vector<nn::Mat<T>> patches, pre, post;  // per convolution
     nn::MlpTape<T> mlp;
-    nn::Mat<T> flat, grad, grad_patches;     // scratch
+    nn::Mat<T> flat, grad;  // scratch
+    // Per convolution, the gradients at its output, before its ReLU and at its patches: kept, since freeing and
+    // reallocating tens of megabytes every step costs more in page faults than the arithmetic.
+    std::vector<nn::Mat<T>> upstream, dpre, grad_patches;
   };
 
   ConvEncoder() = default;
@@ -132,14 +200,16 @@ class ConvEncoder {
     const int n = config_.input;
     const auto images = Eigen::Index(batch.size());
     tape.pixels.resize(images * n * n, 3);
-    for (std::size_t i = 0; i < batch.size(); ++i)
-      crop_resize(batch[i], whole_image(batch[i]), n, n, tape.pixels.data() + std::size_t(i) * std::size_t(n * n * 3));
+    nn::for_each_index(images, images >= nn::conv_parallel_images, [&](Eigen::Index i) {
+      crop_resize(batch[std::size_t(i)], whole_image(batch[std::size_t(i)]), n, n,
+                  tape.pixels.data() + std::size_t(i) * std::size_t(n * n * 3));
+    });
     tape.patches.resize(convs_.size());
     tape.pre.resize(convs_.size());
     tape.post.resize(convs_.size());
     for (std::size_t l = 0; l < convs_.size(); ++l) {
       convs_[l].im2col(l == 0 ? tape.pixels : tape.post[l - 1], images, tape.patches[l]);
-      convs_[l].linear.forward(tape.patches[l], tape.pre[l]);
+      convs_[l].forward(tape.patches[l], images, tape.pre[l]);
       tape.post[l] = tape.pre[l].cwiseMax(T(0));
     }
     tape.flat = Eigen::Map<const nn::Mat<T>>(tape.post.back().data(), images, images ? tape.post.back().size() / images : 0);
@@ -150,15 +220,18 @@ class ConvEncoder {
     const Eigen::Index images = tape.flat.rows();
     mlp_.backward(tape.flat, tape.mlp, df, &tape.grad);
     // tape.grad: images x (h·w·c) -> pixel rows of the last convolution's output.
-    nn::Mat<T> upstream = Eigen::Map<const nn::Mat<T>>(tape.grad.data(), tape.post.back().rows(), tape.post.back().cols());
+    tape.upstream.resize(convs_.size());
+    tape.dpre.resize(convs_.size());
+    tape.grad_patches.resize(convs_.size());
+    tape.upstream.back() = Eigen::Map<const nn::Mat<T>>(tape.grad.data(), tape.post.back().rows(), tape.post.back().cols());
     for (std::size_t l = convs_.size(); l-- > 0;) {
-      const nn::Mat<T> dpre = (tape.pre[l].array() > T(0)).select(upstream, T(0));
+      tape.dpre[l] = (tape.pre[l].array() > T(0)).select(tape.upstream[l], T(0));
       if (l == 0) {
-        convs_[0].linear.backward(tape.patches[0], dpre, nullptr);
+        convs_[0].backward(tape.patches[0], tape.dpre[0], images, nullptr);
         break;
       }
-      convs_[l].linear.backward(tape.patches[l], dpre, &tape.grad_patches);
-      convs_[l].col2im(tape.grad_patches, images, upstream);
+      convs_[l].backward(tape.patches[l], tape.dpre[l], images, &tape.grad_patches[l]);
+      convs_[l].col2im(tape.grad_patches[l], images, tape.upstream[l - 1]);
     }
   }
 

@@ -36,7 +36,7 @@ inline nlohmann::json to_json(const ConvEncoderConfig& c) {
           {"hidden", c.hidden}, {"dim", c.dim}};
 }
 inline nlohmann::json to_json(const MpeHeadConfig& c) {
-  return {{"hidden", c.hidden}, {"activation", activation_name(c.activation)}};
+  return {{"hidden", c.hidden}, {"activation", activation_name(c.activation)}, {"context_lag", c.context_lag}};
 }
 inline nlohmann::json to_json(const StateClassifierConfig& c) {
   return {{"crop", c.crop}, {"margin", c.margin}, {"encoder_hidden", c.encoder_hidden}, {"features", c.features},
@@ -125,6 +125,9 @@ inline MpeHeadConfig head_config(const safetensors::File& f, const std::string& 
   return config_from<MpeHeadConfig>(f, key, [](const nlohmann::json& j, MpeHeadConfig& c) {
     c.hidden = j.at("hidden").get<std::vector<int>>();
     c.activation = nn::parse_activation(j.at("activation").get<std::string>());
+    c.context_lag = j.value("context_lag", 0);  // absent before motion contexts: the paper's single frame
+    if (c.context_lag < 0 || c.context_lag > 1000)
+      throw format_error("context lag " + std::to_string(c.context_lag) + " is outside [0, 1000]");
   });
 }
 inline StateClassifierConfig state_classifier_config(const safetensors::File& f, const std::string& key) {

@@ -1,7 +1,8 @@
 // The learned Motion Progress Evaluator at inference (§4.3 "Inference"): motion* among the detected stage's
 // candidates from S(m, l^mo) through a Selection rule (the paper's argmax, or a filter over the environment's
 // frames); confidence of motion* against l^n through a ConfidenceRule; the first motion with progress 0 when
-// confidence <= lambda_c; otherwise progress from S(p, l^motion). A MotionEvaluator.
+// confidence <= lambda_c; otherwise progress from S(p, l^motion). A MotionEvaluator. A model with a motion
+// context (MpeHeadConfig::context_lag) gets each environment's base embeddings of its recent frames.
 #pragma once
 
 #include <span>
@@ -18,6 +19,12 @@
 #include "victor/similarity/negative_l2.hpp"
 
 namespace victor {
+
+// A model whose heads may also see the base embeddings of earlier frames (MotionProgressModel).
+template <class M>
+concept ContextModel = requires(const M& m) {
+  { m.context_lag() } -> std::convertible_to<std::size_t>;
+};
 
 template <class Model, TextEncoder Text, SimilarityFunction S = NegativeL2, ConfidenceRule Confidence = WellPosedConfidence,
           class Progress = WellPosedProgress, class Selection = PerFrameSelection>
@@ -37,6 +44,11 @@ class MotionProgressEvaluator {
     std::vector<float> similarity;  // S(m, l^mo_c) of one frame's candidates
     // Per environment of the batch (observation i of every call is environment i), what Selection remembers.
     std::vector<typename Selection::state_type> memory;
+    // With a motion context: per environment the base embeddings of its last context_lag frames (frame t in
+    // row t mod lag) and how many frames it has shown; and the context rows of the batch.
+    std::vector<nn::Mat<T>> recent;
+    std::vector<std::size_t> shown;
+    nn::Mat<T> context;
   };
 
   MotionProgressEvaluator() = default;
@@ -66,12 +78,14 @@ class MotionProgressEvaluator {
     workspace_type ws;
     ws.frames.reserve(n);
     ws.memory.assign(n, {});
+    ws.shown.assign(n, 0);
     return ws;
   }
 
   // Forgets what environment i of the batch has shown, for its next episode.
   void reset(workspace_type& ws, std::size_t i) const {
     if (i < ws.memory.size()) ws.memory[i] = {};
+    if (i < ws.shown.size()) ws.shown[i] = 0;
   }
 
   void evaluate(const task_type& t, std::span<const Observation> obs, std::span<const StageIndex> stages,
@@ -81,12 +95,47 @@ class MotionProgressEvaluator {
       if (obs[i].frame.empty()) throw shape_error("MotionProgressEvaluator: observation " + std::to_string(i) + " has no frame");
       ws.frames.push_back(obs[i].frame);
     }
-    model_.forward(ws.frames, ws.f, ws.m, ws.p, ws.tape);
-    if (ws.memory.size() != obs.size()) ws.memory.assign(obs.size(), {});  // another batch: no memory
+    if (ws.memory.size() != obs.size()) {  // another batch: no memory
+      ws.memory.assign(obs.size(), {});
+      ws.shown.assign(obs.size(), 0);
+    }
+    forward(ws);
     for (std::size_t i = 0; i < obs.size(); ++i) out[i] = estimate(t, stages[i], i, ws);
   }
 
  private:
+  // f, m and p of the workspace's frames.
+  void forward(workspace_type& ws) const {
+    if constexpr (ContextModel<Model>) {
+      if (model_.context_lag()) {
+        model_.embed(ws.frames, ws.f, ws.tape);
+        recall_context(ws);
+        model_.heads(ws.f, ws.context, ws.m, ws.p, ws.tape);
+        return;
+      }
+    }
+    model_.forward(ws.frames, ws.f, ws.m, ws.p, ws.tape);
+  }
+
+  // The context row of every environment: the base embedding of its frame context_lag() steps back, of its
+  // first frame while it has shown fewer, and of the frame itself at its first; then remembers this frame.
+  // This is the context the trainer gives a video's frames.
+  void recall_context(workspace_type& ws) const
+    requires ContextModel<Model>
+  {
+    const std::size_t lag = model_.context_lag(), n = ws.frames.size();
+    ws.recent.resize(n);
+    ws.context.resize(ws.f.rows(), ws.f.cols());
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Index r = Eigen::Index(i);
+      nn::Mat<T>& recent = ws.recent[i];
+      if (recent.rows() != Eigen::Index(lag) || recent.cols() != ws.f.cols()) recent.resize(Eigen::Index(lag), ws.f.cols());
+      const std::size_t t = ws.shown[i]++;
+      ws.context.row(r) = t == 0 ? ws.f.row(r) : recent.row(Eigen::Index(t >= lag ? t % lag : 0));
+      recent.row(Eigen::Index(t % lag)) = ws.f.row(r);
+    }
+  }
+
   // The estimate for environment i (row i of the workspace's embeddings) at stage `stage`; the goal stage has
   // no motions.
   MotionEstimate estimate(const task_type& t, StageIndex stage, std::size_t i, workspace_type& ws) const {

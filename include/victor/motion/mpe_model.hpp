@@ -1,5 +1,6 @@
 // The Motion Progress Evaluator's network (§4.3 "Architecture"): an image encoder gives the base
 // embedding f, a motion head maps f to m and a progress head maps f to p, both compared with text embeddings.
+// Optionally the heads also see how f changed over the last few frames (MpeHeadConfig::context_lag).
 #pragma once
 
 #include <span>
@@ -7,6 +8,8 @@
 #include <vector>
 
 #include "victor/encoders/traits.hpp"
+#include "victor/error.hpp"
+#include "victor/image.hpp"
 #include "victor/nn/mlp.hpp"
 #include "victor/tensor.hpp"
 
@@ -15,6 +18,10 @@ namespace victor {
 struct MpeHeadConfig {
   std::vector<int> hidden{128};  // hidden widths of each head; {} gives the paper's single FC layer
   nn::Activation activation = nn::Activation::relu;
+  // Motion context, beyond the paper (whose heads see one frame, §4.3): with a lag k > 0 the heads see
+  // [f_t, f_t - f_{t-k}], so the direction of a movement tells apart motions whose single frames look alike
+  // (lifting the block off the table and placing it down there). 0 is the paper's single frame.
+  int context_lag = 0;
 };
 
 namespace detail {
@@ -49,6 +56,8 @@ class MotionProgressModel {
   struct tape_type {
     typename detail::encoder_tape<E>::type encoder;
     nn::MlpTape<T> motion, progress;
+    std::vector<ImageView> batch;  // the frames, then their context frames
+    nn::Mat<T> context, input;     // with a context: its base embeddings, and the heads' input
   };
 
   MotionProgressModel() = default;
@@ -65,27 +74,82 @@ class MotionProgressModel {
   std::size_t text_dim() const { return std::size_t(motion_head_.out()); }
   std::size_t base_dim() const { return encoder_.dim(); }
 
-  // f, m, p for a batch of frames, recording the tape for backward.
+  std::size_t context_lag() const { return std::size_t(heads_.context_lag); }
+
+  // f, m, p for a batch of frames, recording the tape for backward. With a context lag, `context` holds for
+  // every frame the frame context_lag() steps earlier in its video (its first frame where the video is shorter);
+  // without one it is empty.
+  void forward(std::span<const ImageView> frames, std::span<const ImageView> context, nn::Mat<T>& f, nn::Mat<T>& m,
+               nn::Mat<T>& p, tape_type& tape) const {
+    if (context.size() != (context_lag() ? frames.size() : 0))
+      throw shape_error("MotionProgressModel: " + std::to_string(context.size()) + " context frames for " +
+                        std::to_string(frames.size()) + " frames at context lag " + std::to_string(context_lag()));
+    if (!context_lag()) {
+      embed(frames, f, tape);
+      heads(f, f, m, p, tape);
+      return;
+    }
+    tape.batch.assign(frames.begin(), frames.end());
+    tape.batch.insert(tape.batch.end(), context.begin(), context.end());
+    nn::Mat<T> both;
+    embed(tape.batch, both, tape);
+    const Eigen::Index n = Eigen::Index(frames.size());
+    f = both.topRows(n);
+    const nn::Mat<T> fc = both.bottomRows(n);
+    heads(f, fc, m, p, tape);
+  }
   void forward(std::span<const ImageView> frames, nn::Mat<T>& f, nn::Mat<T>& m, nn::Mat<T>& p, tape_type& tape) const {
+    forward(frames, {}, f, m, p, tape);
+  }
+
+  // The base embeddings f of a batch of frames.
+  void embed(std::span<const ImageView> frames, nn::Mat<T>& f, tape_type& tape) const {
     if constexpr (trains_encoder) {
       encoder_.forward(frames, f, tape.encoder);
     } else {
       encoder_.encode(frames, tape.encoder);
       f = tape.encoder.template cast<T>();
     }
-    motion_head_.forward(f, m, tape.motion);
-    progress_head_.forward(f, p, tape.progress);
+  }
+
+  // m and p from base embeddings f and, with a context lag, the base embeddings fc of the context frames
+  // (ignored without one).
+  void heads(const nn::Mat<T>& f, const nn::Mat<T>& fc, nn::Mat<T>& m, nn::Mat<T>& p, tape_type& tape) const {
+    if (context_lag()) {
+      if (fc.rows() != f.rows() || fc.cols() != f.cols())
+        throw shape_error("MotionProgressModel: context embeddings of shape " + std::to_string(fc.rows()) + "x" +
+                          std::to_string(fc.cols()) + " for base embeddings " + std::to_string(f.rows()) + "x" +
+                          std::to_string(f.cols()));
+      tape.input.resize(f.rows(), 2 * f.cols());
+      tape.input.leftCols(f.cols()) = f;
+      tape.input.rightCols(f.cols()) = f - fc;
+    }
+    const nn::Mat<T>& x = context_lag() ? tape.input : f;
+    motion_head_.forward(x, m, tape.motion);
+    progress_head_.forward(x, p, tape.progress);
   }
 
   // Accumulates every parameter gradient from dL/df (the direct part, e.g. L_tcn), dL/dm and dL/dp.
   // `df` is overwritten with the total gradient at f.
   void backward(const nn::Mat<T>& f, tape_type& tape, nn::Mat<T>& df, const nn::Mat<T>& dm, const nn::Mat<T>& dp) {
-    nn::Mat<T> through;
-    motion_head_.backward(f, tape.motion, dm, &through);
-    df += through;
-    progress_head_.backward(f, tape.progress, dp, &through);
-    df += through;
-    if constexpr (trains_encoder) encoder_.backward(tape.encoder, df);
+    const nn::Mat<T>& x = context_lag() ? tape.input : f;
+    nn::Mat<T> dx, through;
+    motion_head_.backward(x, tape.motion, dm, &dx);
+    progress_head_.backward(x, tape.progress, dp, &through);
+    dx += through;
+    if (!context_lag()) {
+      df += dx;
+      if constexpr (trains_encoder) encoder_.backward(tape.encoder, df);
+      return;
+    }
+    const Eigen::Index n = f.rows(), d = f.cols();
+    df += dx.leftCols(d) + dx.rightCols(d);
+    if constexpr (trains_encoder) {
+      nn::Mat<T> both(2 * n, d);  // the frames' gradient, then the context frames' (through -fc)
+      both.topRows(n) = df;
+      both.bottomRows(n) = -dx.rightCols(d);
+      encoder_.backward(tape.encoder, both);
+    }
   }
 
   // Names: "encoder.*" (trainable encoders), "motion_head.*", "progress_head.*".
@@ -97,7 +161,9 @@ class MotionProgressModel {
 
  private:
   std::vector<int> widths(std::size_t text_dim) const {
-    std::vector<int> w{int(encoder_.dim())};
+    if (heads_.context_lag < 0)
+      throw shape_error("MotionProgressModel: context lag " + std::to_string(heads_.context_lag) + ", expected >= 0");
+    std::vector<int> w{int(encoder_.dim()) * (heads_.context_lag ? 2 : 1)};
     w.insert(w.end(), heads_.hidden.begin(), heads_.hidden.end());
     w.push_back(int(text_dim));
     return w;

@@ -1,6 +1,6 @@
 // Trains the Motion Progress Evaluator (§4.3, eq. L_total, Adam): each step samples B motion videos and N
-// arbitrary-movement videos, one frame triplet i < j < k from each, and takes one Adam step on every
-// trainable parameter. Seeded per step, so the same seed gives the same weights and a resumed run continues
+// arbitrary-movement videos, one frame triplet i < j < k from each (with a motion context, also each frame's
+// context frame), and takes one Adam step on every trainable parameter. Seeded per step, so the same seed gives the same weights and a resumed run continues
 // exactly where it stopped.
 #pragma once
 
@@ -101,12 +101,17 @@ class MpeTrainer {
   MpeLosses<T> step(std::span<const TrainingVideo> motion, std::span<const TrainingVideo> arbitrary) {
     nn::Rng rng(config_.seed * 0x9E3779B97F4A7C15ull + std::uint64_t(opt_.step) + 1);
     frames_.clear();
+    context_.clear();
     labels_.clear();
+    const std::size_t lag = model_->context_lag();
     const int motions = int(text_.rows()) - 1, none = motions;
     auto add = [&](const TrainingVideo& v, bool is_motion) {
       if (v.frames.size() < 3) throw shape_error("MpeTrainer: a video needs at least 3 frames, got " +
                                                  std::to_string(v.frames.size()));
-      for (std::size_t f : sample_triplet(v.frames.size(), rng)) frames_.push_back(v.frames[f]);
+      for (std::size_t f : sample_triplet(v.frames.size(), rng)) {
+        frames_.push_back(v.frames[f]);
+        if (lag) context_.push_back(v.frames[f >= lag ? f - lag : 0]);
+      }
       if (is_motion && (v.motion < 0 || v.motion >= motions))
         throw shape_error("MpeTrainer: motion " + std::to_string(v.motion) + " is not in the text table");
       int negative = int(rng.index(std::uint64_t(is_motion ? motions - 1 : motions)));
@@ -123,7 +128,7 @@ class MpeTrainer {
     if (!arbitrary.empty())
       for (int b = 0; b < config_.arbitrary_videos; ++b) add(arbitrary[rng.index(arbitrary.size())], false);
 
-    model_->forward(frames_, F_, M_, P_, tape_);
+    model_->forward(frames_, context_, F_, M_, P_, tape_);
     const auto losses = mpe_losses(sim_, F_, M_, P_, text_, labels_, config_.weights, dF_, dM_, dP_);
     nn::zero_grad(params_);
     model_->backward(F_, tape_, dF_, dM_, dP_);
@@ -165,7 +170,7 @@ class MpeTrainer {
   nn::Parameters<T> params_;
   nn::AdamState<T> opt_;
   // Batch scratch, reused every step.
-  std::vector<ImageView> frames_;
+  std::vector<ImageView> frames_, context_;
   std::vector<TripletLabel> labels_;
   nn::Mat<T> F_, M_, P_, dF_, dM_, dP_;
   typename Model::tape_type tape_;
