@@ -24,14 +24,22 @@
 
 namespace victor::rl {
 
-// The MPE of `victor-toyworld train-reward` (its architecture and training recipe), so the policies
-// learn from the reward model that eval-reward measures.
+// The MPE of `victor-toyworld train-reward` (its architecture and training recipe) with single-frame heads.
 using VictorMpe = tw::LearnedMpe;
 using VictorEvaluator = tw::LearnedEvaluator;
 
+// The heads of train-reward without their motion context: the paper's single frame. PPO learned far worse from
+// the motion-context MPE although it recognises motions better (sum of mean success over the 11 tasks 0.57
+// against 2.97; issue 5's notes), so `victor` keeps the single frame.
+inline MpeHeadConfig single_frame_heads() {
+  MpeHeadConfig h = tw::LearnedRewardSettings{}.heads;
+  h.context_lag = 0;
+  return h;
+}
+
 struct MpeSettings {
   ConvEncoderConfig encoder = tw::LearnedRewardSettings{}.encoder;
-  MpeHeadConfig heads = tw::LearnedRewardSettings{}.heads;
+  MpeHeadConfig heads = single_frame_heads();
   HashTextEncoder text = tw::LearnedRewardSettings{}.text;
   MpeTrainConfig train = tw::LearnedRewardSettings{}.mpe;
   FilteredSelection selection = tw::LearnedRewardSettings{}.selection;
@@ -98,13 +106,6 @@ inline Matrix task_text_table(const HashTextEncoder& text) {
   Matrix out;
   text.encode(texts, out);
   return out;
-}
-
-// `victor-task` as the paper trains it: the MPE on task videos, each frame alone. Its potential is the progress
-// of one frame towards the whole instruction, with no motion to tell apart, so it has no motion context.
-inline TrainedMpe train_task_mpe(MpeSettings s, const VideoSet& tasks, const VideoSet& arbitrary) {
-  s.heads.context_lag = 0;
-  return train_mpe(s, task_text_table(s.text), tasks, arbitrary);
 }
 
 // The VICtoR pipeline for one task: ground-truth states -> ExactMatch stage -> learned MPE -> Potential.

@@ -67,7 +67,7 @@ class RewardZoo {
     if (victor) jobs.emplace_back("victor MPE (motion videos)", [&] { victor_.emplace(train_victor(settings_.mpe, motions_, arbitrary_)); });
     if (wants("victor-task"))
       jobs.emplace_back("victor-task MPE (task videos)",
-                        [&] { task_mpe_.emplace(train_task_mpe(settings_.mpe, tasks_, arbitrary_)); });
+                        [&] { task_mpe_.emplace(train_mpe(settings_.mpe, task_text_table(s.mpe.text), tasks_, arbitrary_)); });
     if (wants("liv")) jobs.emplace_back("LIV (task videos)", [&] { liv_.emplace(train_liv(s.liv, tasks_)); });
     if (wants("lorel")) jobs.emplace_back("LOReL (task videos)", [&] { lorel_.emplace(train_lorel(s.lorel, tasks_)); });
     for (const auto& j : jobs) say(log, "training " + j.first + " ...");
