@@ -57,7 +57,7 @@ class MotionProgressModel {
     typename detail::encoder_tape<E>::type encoder;
     nn::MlpTape<T> motion, progress;
     std::vector<ImageView> batch;  // the frames, then their context frames
-    nn::Mat<T> context, input;     // with a context: its base embeddings, and the heads' input
+    nn::Mat<T> input;              // with a context: the heads' input [f, f - fc]
   };
 
   MotionProgressModel() = default;
