@@ -1,8 +1,10 @@
-// The MPE's analytic gradients (§4.3 losses through both heads and the trainable pixel encoder, with and without
-// a motion context) against central finite differences in double precision.
+// The MPE's analytic gradients (§4.3 losses and the progress anchor, through both heads and the trainable pixel
+// encoder, with and without a motion context) against central finite differences in double precision.
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+
+#include <cmath>
 
 #include <catch2/catch.hpp>
 
@@ -22,7 +24,8 @@ namespace {
 struct Fixture {
   std::vector<Image> images;
   std::vector<ImageView> views, context;  // context: each frame's context frame, for a context lag
-  std::vector<TripletLabel> labels{{0, 2, true}, {1, 0, true}, {2, 1, true}, {3, 1, false}, {3, 0, false}};
+  std::vector<TripletLabel> labels{
+      {0, 2, true, {0.1f, 0.4f, 0.9f}}, {1, 0, true}, {2, 1, true, {0, 0.2f, 0.3f}}, {3, 1, false}, {3, 0, false}};
   nn::Mat<double> text;
 
   Fixture() {
@@ -64,7 +67,8 @@ void check_gradients(Model& model, const S& sim, const MpeLossWeights& w, double
   CHECK(err < 1e-4);
 }
 
-const MpeLossWeights term_weights[] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}, {0.5, 2, 1.5}};
+const MpeLossWeights term_weights[] = {{1, 0, 0},          {0, 1, 0}, {0, 0, 1}, {1, 1, 1}, {0.5, 2, 1.5},
+                                       {0, 0, 0, 1, 2.5}, {0.5, 2, 1.5, 0.7, 4}};
 
 }  // namespace
 
@@ -74,7 +78,7 @@ TEST_CASE("each MPE loss and L_total, with and without a motion context: analyti
           "[learn][gradient]") {
   for (int lag : {0, 2})
     for (const auto& w : term_weights) {
-      INFO("context lag " << lag << ", weights " << w.tcn << " " << w.mcn << " " << w.lfcn);
+      INFO("context lag " << lag << ", weights " << w.tcn << " " << w.mcn << " " << w.lfcn << " " << w.anchor);
       nn::Rng rng(5);
       PixelEncoder<double> enc({.input = 4, .hidden = {7}, .dim = 8, .activation = nn::Activation::tanh}, rng);
       MotionProgressModel<PixelEncoder<double>> model(
@@ -182,7 +186,7 @@ TEST_CASE("a frozen encoder trains the heads only, with exact gradients", "[lear
   check_gradients(model, NegativeL2{}, {});
 }
 
-TEST_CASE("mpe_losses rejects mismatched batches and text rows", "[learn][gradient]") {
+TEST_CASE("mpe_losses rejects mismatched batches, text rows and an anchor range that is not positive", "[learn][gradient]") {
   nn::Mat<double> F(6, 3), M(6, 4), P(6, 4), text(3, 4), dF, dM, dP;
   F.setRandom(); M.setRandom(); P.setRandom(); text.setRandom();
   std::vector<TripletLabel> ok{{0, 1, true}, {2, 0, false}}, bad{{0, 5, true}, {2, 0, false}};
@@ -190,4 +194,8 @@ TEST_CASE("mpe_losses rejects mismatched batches and text rows", "[learn][gradie
   CHECK_THROWS_WITH(mpe_losses(NegativeL2{}, F, M, P, text, bad, {}, dF, dM, dP), Catch::Contains("text rows"));
   std::vector<TripletLabel> three{{0, 1, true}, {0, 1, true}, {0, 1, true}};
   CHECK_THROWS_AS(mpe_losses(NegativeL2{}, F, M, P, text, three, {}, dF, dM, dP), shape_error);
+  for (double range : {0.0, -2.0, std::nan("")})  // the anchor's R must be a positive distance
+    CHECK_THROWS_WITH(mpe_losses(NegativeL2{}, F, M, P, text, ok, {.anchor = 1, .anchor_range = range}, dF, dM, dP),
+                      Catch::Contains("anchor_range"));
+  CHECK_NOTHROW(mpe_losses(NegativeL2{}, F, M, P, text, ok, {.anchor = 0, .anchor_range = 0}, dF, dM, dP));  // unused
 }

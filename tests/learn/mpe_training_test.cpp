@@ -1,6 +1,7 @@
 // MPE training (§4.3): seeded runs whose loss falls and whose motion head beats chance on held-out videos,
 // bit-for-bit reproducibility, exact resume from a checkpoint, the loss switches, the stage rivals that
-// negatives favour, the learning-rate schedule, and a motion context telling apart motions that share frames.
+// negatives favour, the learning-rate schedule, the progress anchor, and a motion context telling apart motions
+// that share frames.
 #include <catch2/catch.hpp>
 
 #include "learn_config.hpp"
@@ -8,6 +9,7 @@
 #include "victor/encoders/hash_text_encoder.hpp"
 #include "victor/encoders/pixel_encoder.hpp"
 #include "victor/motion/checkpoint.hpp"
+#include "victor/motion/progress.hpp"
 #include "victor/motion/text_table.hpp"
 #include "victor/motion/trainer.hpp"
 
@@ -146,8 +148,40 @@ TEST_CASE("dropping a loss term zeroes it and its gradient", "[learn][mpe]") {
   const auto l = trainer.step(train.motion, train.arbitrary);
   CHECK(l.tcn == 0);
   CHECK(l.lfcn == 0);
+  CHECK(l.anchor == 0);  // off unless weighted: the paper's L_total
   CHECK(l.mcn > 0);
   CHECK(l.total == l.mcn);
+}
+
+TEST_CASE("the progress anchor makes well-posed progress read the fraction of the motion done", "[learn][mpe]") {
+  const test::SyntheticVideos train(1, 24, 16), held_out(2, 6, 0);
+  const HashTextEncoder text{.width = 16};
+  const Matrix table = motion_text_table(*test::synthetic_schema(), text);
+  const long steps = test::scaled_steps(300);
+  // Mean |WellPosedProgress{R}(S(p_t, l^b)) - t/(n-1)| over held-out frames.
+  auto progress_error = [&](std::uint64_t seed, double anchor) {
+    Model model = make_model(10 + seed, text.dim());
+    auto cfg = small_config(seed, steps);
+    cfg.weights.anchor = anchor;
+    cfg.weights.anchor_range = 4;
+    MpeTrainer trainer(model, table, cfg);
+    trainer.train(train.motion, train.arbitrary);
+    const WellPosedProgress progress{4};
+    double error = 0;
+    int frames = 0;
+    Model::tape_type tape;
+    nn::Mat<float> f, m, p;
+    for (const auto& v : held_out.motion) {
+      model.forward(v.frames, f, m, p, tape);
+      for (Eigen::Index t = 0; t < p.rows(); ++t, ++frames)
+        error += std::abs(progress(NegativeL2{}(p.row(t), table.row(v.motion))) - double(t) / double(p.rows() - 1));
+    }
+    return error / frames;
+  };
+  double anchored = 1;
+  for (std::uint64_t attempt = 0; attempt < 3 && anchored > 0.12; ++attempt) anchored = progress_error(attempt, 2);  // bounded retries
+  CHECK(anchored <= 0.12);
+  CHECK(progress_error(0, 0) > 2 * anchored);  // the paper's L_total orders frames but leaves their distances free
 }
 
 TEST_CASE("the trainer rejects bad inputs with clear errors", "[learn][mpe]") {

@@ -13,7 +13,8 @@ namespace victor::toyworld {
 namespace {
 
 int run(const std::vector<std::string>& argv) {
-  const cli::Args args(argv, {"--data", "--out", "--steps", "--state-steps", "--seed", "--resume", "--lr", "--context-lag"},
+  const cli::Args args(argv, {"--data", "--out", "--steps", "--state-steps", "--seed", "--resume", "--lr", "--context-lag",
+                        "--anchor"},
                        {"--no-tcn", "--no-mcn", "--no-lfcn"});
   const std::filesystem::path data_dir = args.required("--data"), out = args.required("--out");
   LearnedRewardSettings s;
@@ -22,8 +23,10 @@ int run(const std::vector<std::string>& argv) {
   s.mpe.seed = s.state_train.seed = args.number<std::uint64_t>("--seed", 0, 0, ~std::uint64_t(0));
   s.mpe.adam.lr = args.number<double>("--lr", s.mpe.adam.lr, 1e-7, 1.0);
   s.heads.context_lag = args.number<int>("--context-lag", s.heads.context_lag, 0, 1000);
-  s.mpe.weights = {.tcn = args.flag("--no-tcn") ? 0.0 : 1.0, .mcn = args.flag("--no-mcn") ? 0.0 : 1.0,
-                   .lfcn = args.flag("--no-lfcn") ? 0.0 : 1.0};
+  if (args.flag("--no-tcn")) s.mpe.weights.tcn = 0;
+  if (args.flag("--no-mcn")) s.mpe.weights.mcn = 0;
+  if (args.flag("--no-lfcn")) s.mpe.weights.lfcn = 0;
+  s.mpe.weights.anchor = args.number<double>("--anchor", s.mpe.weights.anchor, 0, 1000);
 
   const auto schema = schemas::paper_sim();
   const SchemaMap map(*schema);
@@ -70,5 +73,5 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(train_reward, {"train-reward", "train the MPE and the object-state classifier on motion videos",
                                        "--data DIR --out MODEL.safetensors [--steps N] [--state-steps N] [--seed S] "
-                                       "[--lr LR] [--context-lag K] [--resume MODEL.safetensors] [--no-tcn] [--no-mcn] [--no-lfcn]",
+                                       "[--lr LR] [--context-lag K] [--anchor W] [--resume MODEL.safetensors] [--no-tcn] [--no-mcn] [--no-lfcn]",
                                        victor::toyworld::run});

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <span>
 #include <string>
@@ -13,8 +14,16 @@
 namespace victor {
 
 // λ1, λ2, λ3 of L_total; 0 drops a term (the ablation of Table 5).
+// Beyond the paper, `anchor` weighs L_anchor, which pins the progress reading to the fraction of the motion
+// video elapsed: sum over motion frames of ((R + S(p, l^b)) / R - t/(n-1))², with R = `anchor_range` in the
+// similarity's units, so that WellPosedProgress{R} reads about 0 at a motion's first frame and 1 at its last.
+// L_lfcn only orders a video's frames, which leaves the distance at a motion's goal free to differ from one
+// scene to the next; the anchor makes the same progress read the same everywhere. 0 keeps the paper's L_total.
+// Under PPO it made one-motion reaching far easier but the drawer and box motions harder (issue 5's notes).
 struct MpeLossWeights {
   double tcn = 1, mcn = 1, lfcn = 1;
+  double anchor = 0;
+  double anchor_range = 16;
 };
 
 // One sampled video of the batch: rows 3b, 3b+1, 3b+2 of the embeddings are its frames i < j < k.
@@ -24,11 +33,12 @@ struct TripletLabel {
   int positive = 0;
   int negative = 0;
   bool motion_video = true;  // false for the N arbitrary-movement videos: they enter L_mcn only
+  std::array<float, 3> done{0, 0.5f, 1};  // t/(n-1) of frames i, j, k in their video of n frames (L_anchor)
 };
 
 template <class T>
 struct MpeLosses {
-  T tcn = 0, mcn = 0, lfcn = 0, total = 0;
+  T tcn = 0, mcn = 0, lfcn = 0, anchor = 0, total = 0;
 };
 
 namespace detail {
@@ -63,8 +73,8 @@ void add_similarity_gradient(const S& sim, const nn::Mat<T>& A, Eigen::Index ra,
 
 }  // namespace detail
 
-// Computes λ1 L_tcn + λ2 L_mcn + λ3 L_lfcn as the paper's sums (not means) over the batch and writes
-// dL/dF, dL/dM, dL/dP (resized, overwritten). F, M, P: 3·videos rows; text: one row per description.
+// Computes λ1 L_tcn + λ2 L_mcn + λ3 L_lfcn (+ λ4 L_anchor) as the paper's sums (not means) over the batch and
+// writes dL/dF, dL/dM, dL/dP (resized, overwritten). F, M, P: 3·videos rows; text: one row per description.
 template <class S, class T>
 MpeLosses<T> mpe_losses(const S& sim, const nn::Mat<T>& F, const nn::Mat<T>& M, const nn::Mat<T>& P,
                         const nn::Mat<T>& text, std::span<const TripletLabel> videos, const MpeLossWeights& w,
@@ -78,7 +88,9 @@ MpeLosses<T> mpe_losses(const S& sim, const nn::Mat<T>& F, const nn::Mat<T>& M, 
   dM.setZero(M.rows(), M.cols());
   dP.setZero(P.rows(), P.cols());
   MpeLosses<T> L;
-  const T l1 = T(w.tcn), l2 = T(w.mcn), l3 = T(w.lfcn);
+  const T l1 = T(w.tcn), l2 = T(w.mcn), l3 = T(w.lfcn), l4 = T(w.anchor), R = T(w.anchor_range);
+  if (l4 != T(0) && !(R > T(0)))
+    throw shape_error("mpe_losses: anchor_range must be > 0, got " + std::to_string(w.anchor_range));
   for (std::size_t b = 0; b < videos.size(); ++b) {
     const TripletLabel& v = videos[b];
     if (v.positive < 0 || v.positive >= text.rows() || v.negative < 0 || v.negative >= text.rows())
@@ -117,8 +129,17 @@ MpeLosses<T> mpe_losses(const S& sim, const nn::Mat<T>& F, const nn::Mat<T>& M, 
         detail::add_similarity_gradient(sim, P, i + x, text, v.positive, l3 * ds, dP, static_cast<nn::Mat<T>*>(nullptr));
       }
     }
+    // L_anchor: the well-posed progress of each frame against the fraction of its video elapsed.
+    if (v.motion_video && l4 != T(0)) {
+      for (int x = 0; x < 3; ++x) {
+        const T e = (R + sim(P.row(i + x), text.row(v.positive))) / R - T(v.done[std::size_t(x)]);
+        L.anchor += e * e;
+        detail::add_similarity_gradient(sim, P, i + x, text, v.positive, l4 * 2 * e / R, dP,
+                                        static_cast<nn::Mat<T>*>(nullptr));
+      }
+    }
   }
-  L.total = l1 * L.tcn + l2 * L.mcn + l3 * L.lfcn;
+  L.total = l1 * L.tcn + l2 * L.mcn + l3 * L.lfcn + l4 * L.anchor;
   return L;
 }
 

@@ -108,9 +108,13 @@ class MpeTrainer {
     auto add = [&](const TrainingVideo& v, bool is_motion) {
       if (v.frames.size() < 3) throw shape_error("MpeTrainer: a video needs at least 3 frames, got " +
                                                  std::to_string(v.frames.size()));
-      for (std::size_t f : sample_triplet(v.frames.size(), rng)) {
+      TripletLabel label;
+      const auto triplet = sample_triplet(v.frames.size(), rng);
+      for (std::size_t x = 0; x < 3; ++x) {
+        const std::size_t f = triplet[x];
         frames_.push_back(v.frames[f]);
         if (lag) context_.push_back(v.frames[f >= lag ? f - lag : 0]);
+        label.done[x] = float(f) / float(v.frames.size() - 1);
       }
       if (is_motion && (v.motion < 0 || v.motion >= motions))
         throw shape_error("MpeTrainer: motion " + std::to_string(v.motion) + " is not in the text table");
@@ -121,7 +125,10 @@ class MpeTrainer {
         const auto& near = rivals_[std::size_t(v.motion)];
         negative = near[rng.index(near.size())];
       }
-      labels_.push_back({is_motion ? v.motion : none, negative, is_motion});
+      label.positive = is_motion ? v.motion : none;
+      label.negative = negative;
+      label.motion_video = is_motion;
+      labels_.push_back(label);
     };
     if (motion.empty()) throw shape_error("MpeTrainer: no motion videos to train on");
     for (int b = 0; b < config_.motion_videos; ++b) add(motion[rng.index(motion.size())], true);
@@ -145,7 +152,9 @@ class MpeTrainer {
     bar.resume_from(step_count());
     while (step_count() < config_.steps) {
       const auto l = step(motion, arbitrary);
-      bar.update(step_count(), {{"tcn", double(l.tcn)}, {"mcn", double(l.mcn)}, {"lfcn", double(l.lfcn)}});
+      std::vector<std::pair<std::string, double>> shown{{"tcn", double(l.tcn)}, {"mcn", double(l.mcn)}, {"lfcn", double(l.lfcn)}};
+      if (config_.weights.anchor != 0) shown.emplace_back("anchor", double(l.anchor));
+      bar.update(step_count(), shown);
     }
   }
 
