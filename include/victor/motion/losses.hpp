@@ -117,26 +117,28 @@ MpeLosses<T> mpe_losses(const S& sim, const nn::Mat<T>& F, const nn::Mat<T>& M, 
         detail::add_similarity_gradient(sim, M, x, text, v.negative, l2 * dc, dM, static_cast<nn::Mat<T>*>(nullptr));
       }
     }
-    // L_lfcn: softmax over S(p_i, l^b), S(p_j, l^b), S(p_k, l^b) with the latest frame k as the target.
-    if (v.motion_video && l3 != T(0)) {
+    // The progress terms L_lfcn and L_anchor both read S(p_x, l^b) of the three frames; their gradients share
+    // one pass through the similarity.
+    if (v.motion_video && (l3 != T(0) || l4 != T(0))) {
       const T s[3] = {sim(P.row(i), text.row(v.positive)), sim(P.row(j), text.row(v.positive)),
                       sim(P.row(k), text.row(v.positive))};
-      const T top = std::max({s[0], s[1], s[2]});
-      const T z = std::exp(s[0] - top) + std::exp(s[1] - top) + std::exp(s[2] - top);
-      L.lfcn += top + std::log(z) - s[2];
-      for (int x = 0; x < 3; ++x) {
-        const T ds = std::exp(s[x] - top) / z - (x == 2 ? T(1) : T(0));
-        detail::add_similarity_gradient(sim, P, i + x, text, v.positive, l3 * ds, dP, static_cast<nn::Mat<T>*>(nullptr));
+      T dS[3] = {0, 0, 0};
+      // L_lfcn: softmax over S(p_i, l^b), S(p_j, l^b), S(p_k, l^b) with the latest frame k as the target.
+      if (l3 != T(0)) {
+        const T top = std::max({s[0], s[1], s[2]});
+        const T z = std::exp(s[0] - top) + std::exp(s[1] - top) + std::exp(s[2] - top);
+        L.lfcn += top + std::log(z) - s[2];
+        for (int x = 0; x < 3; ++x) dS[x] += l3 * (std::exp(s[x] - top) / z - (x == 2 ? T(1) : T(0)));
       }
-    }
-    // L_anchor: the well-posed progress of each frame against the fraction of its video elapsed.
-    if (v.motion_video && l4 != T(0)) {
-      for (int x = 0; x < 3; ++x) {
-        const T e = (R + sim(P.row(i + x), text.row(v.positive))) / R - T(v.done[std::size_t(x)]);
-        L.anchor += e * e;
-        detail::add_similarity_gradient(sim, P, i + x, text, v.positive, l4 * 2 * e / R, dP,
-                                        static_cast<nn::Mat<T>*>(nullptr));
-      }
+      // L_anchor: the well-posed progress of each frame against the fraction of its video elapsed.
+      if (l4 != T(0))
+        for (int x = 0; x < 3; ++x) {
+          const T e = (R + s[x]) / R - T(v.done[std::size_t(x)]);
+          L.anchor += e * e;
+          dS[x] += l4 * 2 * e / R;
+        }
+      for (int x = 0; x < 3; ++x)
+        detail::add_similarity_gradient(sim, P, i + x, text, v.positive, dS[x], dP, static_cast<nn::Mat<T>*>(nullptr));
     }
   }
   L.total = l1 * L.tcn + l2 * L.mcn + l3 * L.lfcn + l4 * L.anchor;
