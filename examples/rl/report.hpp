@@ -161,13 +161,12 @@ inline std::vector<double> potential_curve(RewardFunction& reward, const std::ve
   WorldObserver observer(frame_size);
   Observation obs;
   reward.begin(1);
-  observer.observe(frames.front(), tw::task_success(task, frames.front()), reward.needs_frames(), obs,
-                   tw::task_motion_at(task, frames.front()));
+  observer.observe(frames.front(), task, tw::task_success(task, frames.front()), reward, obs);
   reward.reset(0, obs);
   std::vector<double> curve;
   float r = 0, phi = 0;
   for (const tw::World& w : frames) {
-    observer.observe(w, tw::task_success(task, w), reward.needs_frames(), obs, tw::task_motion_at(task, w));
+    observer.observe(w, task, tw::task_success(task, w), reward, obs);
     reward.step(std::span<const Observation>(&obs, 1), std::span<float>(&r, 1), std::span<float>(&phi, 1));
     curve.push_back(phi);
   }

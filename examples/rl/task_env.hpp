@@ -31,6 +31,7 @@ class RewardFunction {
  public:
   virtual ~RewardFunction() = default;
   virtual bool needs_frames() const = 0;
+  virtual bool needs_motion() const { return false; }  // the oracle motion annotation (`victor-oracle`)
   virtual void begin(std::size_t n) = 0;  // a batch of n environments
   // Environment i starts an episode from `first` (o_0; the frame is only valid during the call).
   virtual void reset(std::size_t i, const Observation& first) = 0;
@@ -39,14 +40,15 @@ class RewardFunction {
 };
 
 // The ground truth of one world as the reward models see it (the paper trains policies with a
-// ground-truth detector, §5.1): object states, the oracle motion annotation when given (for
-// `victor-oracle`), and the rendered frame and boxes when asked.
+// ground-truth detector, §5.1): object states, and only what `reward` reads besides: the rendered
+// frame and boxes, and the oracle motion annotation (for `victor-oracle`).
 class WorldObserver {
  public:
   explicit WorldObserver(int frame_size) : observer_(*schemas::paper_sim(), frame_size, frame_size) {}
-  void observe(const tw::World& w, bool success, bool render, Observation& out,
-               std::optional<std::pair<tw::Motion, float>> motion = std::nullopt) {
-    out = render ? observer_.observe(w, success, motion) : observer_.observe_states(w, success, motion);
+  void observe(const tw::World& w, int task, bool success, const RewardFunction& reward, Observation& out) {
+    std::optional<std::pair<tw::Motion, float>> motion;
+    if (reward.needs_motion()) motion = tw::task_motion_at(task, w);
+    out = reward.needs_frames() ? observer_.observe(w, success, motion) : observer_.observe_states(w, success, motion);
   }
 
  private:
@@ -107,12 +109,11 @@ class TaskEnv {
     out.terminated.assign(n, 0);
     out.truncated.assign(n, 0);
     out.success.assign(n, 0);
-    const bool frames = reward_->needs_frames();
     for (std::size_t i = 0; i < n; ++i) {
       worlds_[i].step(tw::Action(std::clamp(actions[i], 0, tw::action_count - 1)));
       ++time_[i];
       success_[i] = tw::task_success(config_.task, worlds_[i]);
-      observers_[i].observe(worlds_[i], success_[i], frames, obs_[i], tw::task_motion_at(config_.task, worlds_[i]));
+      observers_[i].observe(worlds_[i], config_.task, success_[i], *reward_, obs_[i]);
     }
     reward_->step(obs_, reward_buf_, potential_);
     for (std::size_t i = 0; i < n; ++i) {
@@ -132,7 +133,7 @@ class TaskEnv {
   void start(std::size_t i) {
     worlds_[i].reset(tw::task(config_.task).initial, tw::Rng::derive(config_.seed, ++episodes_));
     time_[i] = 0;
-    observers_[i].observe(worlds_[i], false, reward_->needs_frames(), obs_[i], tw::task_motion_at(config_.task, worlds_[i]));
+    observers_[i].observe(worlds_[i], config_.task, false, *reward_, obs_[i]);
     reward_->reset(i, obs_[i]);
   }
   void write_state(std::size_t i, Mat<float>& m) const {

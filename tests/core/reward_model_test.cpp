@@ -8,6 +8,7 @@
 #include <memory>
 #include <new>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include <victor/victor.hpp>
@@ -189,6 +190,9 @@ TEST_CASE("reward normalisation divides by the running std of discounted returns
   CHECK(e.transform.stats.count > 1.0);
   CHECK(e.transform.returns[0] == 0.0);
 }
+
+// A caller (e.g. an environment deciding whether to annotate motions) can see a model's evaluator through wrappers.
+static_assert(std::is_same_v<Normalized<WithSuccessBonus<OracleVictor>>::evaluator_type, OracleMotionEvaluator>);
 
 TEST_CASE("no heap allocation per step after begin, for 1 and 256 environments", "[reward][allocation]") {
   const Normalized<WithSuccessBonus<OracleVictor>> model;

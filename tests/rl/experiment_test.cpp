@@ -117,6 +117,8 @@ TEST_CASE("the stage reward's potential rises stage by stage along an expert vid
 // must climb from low to the goal's 1 with only small dips, e.g. where an approach curves.
 TEST_CASE("the oracle VICtoR potential climbs along the expert video of every task", "[experiment]") {
   const rl::RewardZoo zoo(rl::ZooSettings{}, {"victor-oracle"}, nullptr);
+  CHECK(zoo.make("victor-oracle", 0)->needs_motion());  // so environments annotate its observations
+  CHECK_FALSE(zoo.make("sparse", 0)->needs_motion());
   for (int task = 0; task < tw::task_count; ++task)
     for (std::uint64_t seed : {3, 4}) {
       INFO(tw::task_names[std::size_t(task)] << ", expert seed " << seed);

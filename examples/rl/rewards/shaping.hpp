@@ -6,12 +6,14 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "task_env.hpp"
 #include "videos.hpp"
 #include "victor/knowledge/task_knowledge.hpp"
+#include "victor/motion/oracle_evaluator.hpp"
 
 namespace victor::rl {
 
@@ -39,6 +41,7 @@ class ModelReward final : public RewardFunction {
         scale_(1.f / model_.potential().maximum(task_->knowledge())) {}
 
   bool needs_frames() const override { return frames_; }
+  bool needs_motion() const override { return std::is_same_v<typename Model::evaluator_type, OracleMotionEvaluator>; }
   void begin(std::size_t n) override {
     batch_.emplace(model_.begin_batch(task_, n));
     infos_.resize(n);

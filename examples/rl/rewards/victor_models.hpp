@@ -43,6 +43,7 @@ struct MpeSettings {
   HashTextEncoder text = tw::LearnedRewardSettings{}.text;
   MpeTrainConfig train = tw::LearnedRewardSettings{}.mpe;
   FilteredSelection selection = tw::LearnedRewardSettings{}.selection;
+  float lambda_c = tw::LearnedRewardSettings{}.lambda_c;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
 
@@ -113,7 +114,7 @@ template <class Potential>
 std::shared_ptr<RewardFunction> victor_reward(const TrainedMpe& mpe, const MpeSettings& s, int task) {
   using Model = RewardModel<GroundTruthStates, ExactMatch, VictorEvaluator, Potential>;
   VictorEvaluator evaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, WellPosedProgress{mpe.progress_range},
-                            0.2f, s.selection);
+                            s.lambda_c, s.selection);
   return std::make_shared<ModelReward<Model>>(Model(GroundTruthStates{}, ExactMatch{}, std::move(evaluator)),
                                               toy_task_knowledge(task), true);
 }

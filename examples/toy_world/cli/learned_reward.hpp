@@ -53,6 +53,7 @@ struct LearnedRewardSettings {
   // videos) makes the motion right on more validation frames (0.908 against 0.893 on motion videos, 0.940 against
   // 0.926 along task videos), but PPO learned worse from a filtered reward (issue 5's notes).
   FilteredSelection selection{.stickiness = 0};
+  float lambda_c = 0.2f;  // the confidence gate (Table 14)
 };
 
 // One dataset episode as a TrainingVideo: views into the reader's mapping, states and boxes in the schema's indices.
@@ -98,7 +99,7 @@ struct LearnedReward {
   StateClassifier<float> states;
   std::vector<float> hold_margins;  // one per object
   FilteredSelection selection = LearnedRewardSettings{}.selection;
-  float lambda_c = 0.2f;  // Table 14
+  float lambda_c = LearnedRewardSettings{}.lambda_c;
 
   LearnedVictor reward_model() const {
     return LearnedVictor(ClassifierStates<>(states, {}, hold_margins), ExactMatch{},

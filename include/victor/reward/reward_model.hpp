@@ -56,6 +56,7 @@ class RewardModel {
     std::vector<MotionEstimate> estimates_;
   };
   using Episode = Batch;
+  using evaluator_type = Evaluator;  // e.g. so a caller knows whether observations need motion annotations
 
   RewardModel() = default;
   explicit RewardModel(States states, Matcher matcher = {}, Evaluator evaluator = {}, Potential potential = {},

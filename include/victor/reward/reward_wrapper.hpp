@@ -25,6 +25,7 @@ class RewardWrapper {
     typename Transform::state_type transform;
   };
   using Episode = Batch;
+  using evaluator_type = typename Model::evaluator_type;
 
   RewardWrapper() = default;
   explicit RewardWrapper(Model model, Transform transform = {})
