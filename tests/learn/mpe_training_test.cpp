@@ -1,6 +1,6 @@
 // MPE training (§4.3): seeded runs whose loss falls and whose motion head beats chance on held-out videos,
 // bit-for-bit reproducibility, exact resume from a checkpoint, the loss switches, the stage rivals that
-// negatives favour, the learning-rate schedule, the progress anchor, and a motion context telling apart motions
+// negatives favour, the learning-rate schedule, the progress anchor (elapsed or to go), and a motion context telling apart motions
 // that share frames.
 #include <catch2/catch.hpp>
 
@@ -60,6 +60,25 @@ bool same_parameters(Model& a, Model& b) {
   for (std::size_t i = 0; i < pa.size(); ++i)
     if (*pa[i].value != *pb[i].value) return false;
   return true;
+}
+
+// Trains `model` with `cfg` on `train` and returns the mean |WellPosedProgress{anchor_range}(S(p_t, l^b)) - t/(n-1)|
+// over the frames of `videos`.
+double anchored_progress_error(Model model, const Matrix& table, const MpeTrainConfig& cfg, const test::SyntheticVideos& train,
+                               std::span<const TrainingVideo> videos) {
+  MpeTrainer trainer(model, table, cfg);
+  trainer.train(train.motion, train.arbitrary);
+  const WellPosedProgress progress{float(cfg.weights.anchor_range)};
+  double error = 0;
+  int frames = 0;
+  Model::tape_type tape;
+  nn::Mat<float> f, m, p;
+  for (const auto& v : videos) {
+    model.forward(v.frames, f, m, p, tape);
+    for (Eigen::Index t = 0; t < p.rows(); ++t, ++frames)
+      error += std::abs(progress(NegativeL2{}(p.row(t), table.row(v.motion))) - double(t) / double(p.rows() - 1));
+  }
+  return error / frames;
 }
 
 }  // namespace
@@ -158,30 +177,48 @@ TEST_CASE("the progress anchor makes well-posed progress read the fraction of th
   const HashTextEncoder text{.width = 16};
   const Matrix table = motion_text_table(*test::synthetic_schema(), text);
   const long steps = test::scaled_steps(300);
-  // Mean |WellPosedProgress{R}(S(p_t, l^b)) - t/(n-1)| over held-out frames.
   auto progress_error = [&](std::uint64_t seed, double anchor) {
-    Model model = make_model(10 + seed, text.dim());
     auto cfg = small_config(seed, steps);
     cfg.weights.anchor = anchor;
     cfg.weights.anchor_range = 4;
-    MpeTrainer trainer(model, table, cfg);
-    trainer.train(train.motion, train.arbitrary);
-    const WellPosedProgress progress{4};
-    double error = 0;
-    int frames = 0;
-    Model::tape_type tape;
-    nn::Mat<float> f, m, p;
-    for (const auto& v : held_out.motion) {
-      model.forward(v.frames, f, m, p, tape);
-      for (Eigen::Index t = 0; t < p.rows(); ++t, ++frames)
-        error += std::abs(progress(NegativeL2{}(p.row(t), table.row(v.motion))) - double(t) / double(p.rows() - 1));
-    }
-    return error / frames;
+    return anchored_progress_error(make_model(10 + seed, text.dim()), table, cfg, train, held_out.motion);
   };
   double anchored = 1;
   for (std::uint64_t attempt = 0; attempt < 3 && anchored > 0.12; ++attempt) anchored = progress_error(attempt, 2);  // bounded retries
   CHECK(anchored <= 0.12);
   CHECK(progress_error(0, 0) > 2 * anchored);  // the paper's L_total orders frames but leaves their distances free
+}
+
+TEST_CASE("the to-go anchor reads the same progress at the same place, however late a video starts", "[learn][mpe]") {
+  // Training videos start anywhere along their motion's path (the last 3 to 10 of its 10 frames); held-out
+  // videos run the whole path, so frame t is 9 - t steps from the goal. Elapsed-fraction labels call every
+  // video's first frame 0 wherever it starts; to-go labels call frame t of any video 1 - (steps to go)/9.
+  test::SyntheticVideos late(1, 24, 16);
+  const test::SyntheticVideos held_out(2, 6, 0);
+  nn::Rng cut(5);
+  for (auto& v : late.motion) {
+    const auto late = std::ptrdiff_t(cut.index(8));
+    v.frames.erase(v.frames.begin(), v.frames.begin() + late);
+    v.states.erase(v.states.begin(), v.states.begin() + late);
+    v.boxes.erase(v.boxes.begin(), v.boxes.begin() + late);
+  }
+  // Every motion keeps one whole-path video, so H_b = 9 for all.
+  late.motion.insert(late.motion.end(), held_out.motion.begin(), held_out.motion.begin() + 4);
+  const HashTextEncoder text{.width = 16};
+  const Matrix table = motion_text_table(*test::synthetic_schema(), text);
+  const long steps = test::scaled_steps(300);
+  const std::span<const TrainingVideo> unseen = std::span<const TrainingVideo>(held_out.motion).subspan(4);
+  auto progress_error = [&](std::uint64_t seed, bool to_go) {
+    auto cfg = small_config(seed, steps);
+    cfg.weights.anchor = 2;
+    cfg.weights.anchor_range = 4;
+    cfg.anchor_to_go = to_go;
+    return anchored_progress_error(make_model(10 + seed, text.dim()), table, cfg, late, unseen);
+  };
+  double to_go = 1;
+  for (std::uint64_t attempt = 0; attempt < 3 && to_go > 0.15; ++attempt) to_go = progress_error(attempt, true);  // bounded retries
+  CHECK(to_go <= 0.15);
+  CHECK(progress_error(0, false) > 1.5 * to_go);
 }
 
 TEST_CASE("the trainer rejects bad inputs with clear errors", "[learn][mpe]") {

@@ -14,12 +14,13 @@
 namespace victor {
 
 // λ1, λ2, λ3 of L_total; 0 drops a term (the ablation of Table 5).
-// Beyond the paper, `anchor` weighs L_anchor, which pins the progress reading to the fraction of the motion
-// video elapsed: sum over motion frames of ((R + S(p, l^b)) / R - t/(n-1))², with R = `anchor_range` in the
-// similarity's units, so that WellPosedProgress{R} reads about 0 at a motion's first frame and 1 at its last.
-// L_lfcn only orders a video's frames, which leaves the distance at a motion's goal free to differ from one
-// scene to the next; the anchor makes the same progress read the same everywhere. 0 keeps the paper's L_total.
-// Under PPO it made one-motion reaching far easier but the drawer and box motions harder (issue 5's notes).
+// Beyond the paper, `anchor` weighs L_anchor, which pins the progress reading to a target known from the video
+// alone: sum over motion frames of ((R + S(p, l^b)) / R - done)², with R = `anchor_range` in the similarity's
+// units, so that WellPosedProgress{R} reads `done`. The trainer gives `done` as the fraction of the video
+// elapsed or, with MpeTrainConfig::anchor_to_go, as how little of the motion remains. L_lfcn only orders a
+// video's frames, which leaves the distance at a motion's goal free to differ from one scene to the next; the
+// anchor makes the same progress read the same everywhere. 0 keeps the paper's L_total.
+// The rl `victor` reward keeps the paper's L_total: under PPO neither target beat it reliably (issue 5's notes).
 struct MpeLossWeights {
   double tcn = 1, mcn = 1, lfcn = 1;
   double anchor = 0;
@@ -33,7 +34,7 @@ struct TripletLabel {
   int positive = 0;
   int negative = 0;
   bool motion_video = true;  // false for the N arbitrary-movement videos: they enter L_mcn only
-  std::array<float, 3> done{0, 0.5f, 1};  // t/(n-1) of frames i, j, k in their video of n frames (L_anchor)
+  std::array<float, 3> done{0, 0.5f, 1};  // L_anchor's target for frames i, j, k (MpeTrainer: elapsed or to go)
 };
 
 template <class T>
@@ -130,7 +131,7 @@ MpeLosses<T> mpe_losses(const S& sim, const nn::Mat<T>& F, const nn::Mat<T>& M, 
         L.lfcn += top + std::log(z) - s[2];
         for (int x = 0; x < 3; ++x) dS[x] += l3 * (std::exp(s[x] - top) / z - (x == 2 ? T(1) : T(0)));
       }
-      // L_anchor: the well-posed progress of each frame against the fraction of its video elapsed.
+      // L_anchor: the well-posed progress of each frame against its target.
       if (l4 != T(0))
         for (int x = 0; x < 3; ++x) {
           const T e = (R + s[x]) / R - T(v.done[std::size_t(x)]);

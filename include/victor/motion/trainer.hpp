@@ -37,6 +37,10 @@ struct MpeTrainConfig {
   // the motion's rivals (the other candidates of the stages it appears in, which it competes with at
   // inference), otherwise uniformly. Needs MpeTrainer's `rivals`; without them every draw is uniform.
   double rival_negatives = 0.5;
+  // L_anchor's target (MpeLossWeights::anchor): false, the fraction of the video elapsed, t/(n-1); true, how
+  // little of the motion remains, 1 - (n-1-t)/H_b, with H_b + 1 the length of motion b's longest training video.
+  // A video that starts near its goal then reads near 1 from its first frame, as its frames would in a longer video.
+  bool anchor_to_go = false;
   // Cosine decay of Adam's learning rate from adam.lr at step 0 to adam.lr * final_lr at `steps`; 1 keeps it constant.
   double final_lr = 1;
 };
@@ -105,19 +109,27 @@ class MpeTrainer {
     labels_.clear();
     const std::size_t lag = model_->context_lag();
     const int motions = int(text_.rows()) - 1, none = motions;
+    if (config_.anchor_to_go) {
+      longest_.assign(std::size_t(motions), 0);
+      for (const auto& v : motion)
+        if (v.motion >= 0 && v.motion < motions)
+          longest_[std::size_t(v.motion)] = std::max(longest_[std::size_t(v.motion)], v.frames.size());
+    }
     auto add = [&](const TrainingVideo& v, bool is_motion) {
       if (v.frames.size() < 3) throw shape_error("MpeTrainer: a video needs at least 3 frames, got " +
                                                  std::to_string(v.frames.size()));
+      if (is_motion && (v.motion < 0 || v.motion >= motions))
+        throw shape_error("MpeTrainer: motion " + std::to_string(v.motion) + " is not in the text table");
       TripletLabel label;
       const auto triplet = sample_triplet(v.frames.size(), rng);
       for (std::size_t x = 0; x < 3; ++x) {
         const std::size_t f = triplet[x];
         frames_.push_back(v.frames[f]);
         if (lag) context_.push_back(v.frames[f >= lag ? f - lag : 0]);
-        label.done[x] = float(f) / float(v.frames.size() - 1);
+        label.done[x] = config_.anchor_to_go && is_motion
+                            ? 1.0f - float(v.frames.size() - 1 - f) / float(longest_[std::size_t(v.motion)] - 1)
+                            : float(f) / float(v.frames.size() - 1);
       }
-      if (is_motion && (v.motion < 0 || v.motion >= motions))
-        throw shape_error("MpeTrainer: motion " + std::to_string(v.motion) + " is not in the text table");
       int negative = int(rng.index(std::uint64_t(is_motion ? motions - 1 : motions)));
       if (is_motion && negative >= v.motion) ++negative;  // another motion's description, l^{≠b}
       if (is_motion && !rivals_.empty() && !rivals_[std::size_t(v.motion)].empty() &&
@@ -181,6 +193,7 @@ class MpeTrainer {
   // Batch scratch, reused every step.
   std::vector<ImageView> frames_, context_;
   std::vector<TripletLabel> labels_;
+  std::vector<std::size_t> longest_;  // per motion, its longest video's length (anchor_to_go)
   nn::Mat<T> F_, M_, P_, dF_, dM_, dP_;
   typename Model::tape_type tape_;
 };
