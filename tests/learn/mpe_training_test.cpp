@@ -1,7 +1,7 @@
 // MPE training (§4.3): seeded runs whose loss falls and whose motion head beats chance on held-out videos,
 // bit-for-bit reproducibility, exact resume from a checkpoint, the loss switches, the stage rivals that
-// negatives favour, the learning-rate schedule, the progress anchor (elapsed or to go), and a motion context telling apart motions
-// that share frames.
+// negatives favour, the learning-rate schedule, the progress anchor (elapsed or to go), and a motion context
+// telling apart motions that share frames.
 #include <catch2/catch.hpp>
 
 #include "learn_config.hpp"
@@ -64,8 +64,8 @@ bool same_parameters(Model& a, Model& b) {
 
 // Trains `model` with `cfg` on `train` and returns the mean |WellPosedProgress{anchor_range}(S(p_t, l^b)) - t/(n-1)|
 // over the frames of `videos`.
-double anchored_progress_error(Model model, const Matrix& table, const MpeTrainConfig& cfg, const test::SyntheticVideos& train,
-                               std::span<const TrainingVideo> videos) {
+double anchored_progress_error(Model model, const Matrix& table, const MpeTrainConfig& cfg,
+                               const test::SyntheticVideos& train, std::span<const TrainingVideo> videos) {
   MpeTrainer trainer(model, table, cfg);
   trainer.train(train.motion, train.arbitrary);
   const WellPosedProgress progress{float(cfg.weights.anchor_range)};
@@ -197,10 +197,10 @@ TEST_CASE("the to-go anchor reads the same progress at the same place, however l
   const test::SyntheticVideos held_out(2, 6, 0);
   nn::Rng cut(5);
   for (auto& v : late.motion) {
-    const auto late = std::ptrdiff_t(cut.index(8));
-    v.frames.erase(v.frames.begin(), v.frames.begin() + late);
-    v.states.erase(v.states.begin(), v.states.begin() + late);
-    v.boxes.erase(v.boxes.begin(), v.boxes.begin() + late);
+    const auto skipped = std::ptrdiff_t(cut.index(8));
+    v.frames.erase(v.frames.begin(), v.frames.begin() + skipped);
+    v.states.erase(v.states.begin(), v.states.begin() + skipped);
+    v.boxes.erase(v.boxes.begin(), v.boxes.begin() + skipped);
   }
   // Every motion keeps one whole-path video, so H_b = 9 for all.
   late.motion.insert(late.motion.end(), held_out.motion.begin(), held_out.motion.begin() + 4);
