@@ -1,5 +1,5 @@
 // Motion and progress (§4.3): confidence rules, the oracle evaluator, and the learned Motion Progress
-// Evaluator with its heads, losses, trainer and checkpoints.
+// Evaluator with its heads, losses, trainer, checkpoints and the validation score that chooses among trained ones.
 #pragma once
 
 #include "victor/motion/checkpoint.hpp"
@@ -13,3 +13,4 @@
 #include "victor/motion/text_table.hpp"
 #include "victor/motion/trainer.hpp"
 #include "victor/motion/training_video.hpp"
+#include "victor/motion/validation.hpp"

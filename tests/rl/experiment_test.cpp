@@ -1,6 +1,7 @@
 // Tests for `victor-toyworld experiment` and its pieces: a tiny configuration runs end to end and
-// writes results.json in the documented shape, the tables and valid, non-trivial PNG figures; bad
-// command lines give exit code 2, an unknown task or reward exit code 1.
+// writes results.json in the documented shape, the tables and valid, non-trivial PNG figures; the zoo
+// keeps the best of several MPE candidates; bad command lines give exit code 2, an unknown task or
+// reward exit code 1.
 #include <catch2/catch.hpp>
 
 #include <stb/stb_image.h>
@@ -8,6 +9,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -93,6 +96,47 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command("experiment --tasks all --rewards sparse --seeds 1 --out /tmp/x --bogus 1") == 2);
   CHECK(run_command("experiment --tasks \"fly to the moon\" --rewards sparse --seeds 1 --out /tmp/victor_rl_x") == 1);
   CHECK(run_command("experiment --tasks all --rewards telepathy --seeds 1 --out /tmp/victor_rl_x") == 1);
+  CHECK(run_command("experiment --tasks all --rewards victor --seeds 1 --mpe-candidates 0 --out /tmp/victor_rl_x") == 2);
+}
+
+// MpeSettings::candidates: every candidate is scored on the held-out motion videos and `victor` keeps the best.
+TEST_CASE("the zoo keeps the MPE candidate of highest progress concordance", "[experiment]") {
+  rl::ZooSettings s;
+  s.per_motion = 4;
+  s.arbitrary = 4;
+  s.mpe.train.steps = 5;
+  s.mpe.train.seed = 7;
+  s.mpe.progress_bar = false;
+  for (int candidates : {1, 3}) {
+    INFO(candidates << " candidates");
+    s.mpe.candidates = candidates;
+    std::ostringstream log;
+    const rl::RewardZoo zoo(s, {"victor"}, &log);
+    CHECK(zoo.make("victor", 0)->needs_frames());
+    const std::string text = log.str();
+    const auto line = text.find("progress concordance on held-out motion videos: ");
+    REQUIRE(line != std::string::npos);
+    std::istringstream in(text.substr(text.find(": ", line) + 2));
+    std::vector<double> score;
+    std::vector<std::uint64_t> seed;
+    double c = 0;
+    std::uint64_t sd = 0;
+    std::string open, close;
+    while (in >> c >> open >> sd >> close) {  // "0.512 (seed 7), ..."
+      score.push_back(c);
+      seed.push_back(sd);
+      CHECK(c >= 0);
+      CHECK(c <= 1);
+      if (close.back() != ',') break;
+    }
+    REQUIRE(score.size() == std::size_t(candidates));
+    CHECK(seed[0] == 7);  // the first candidate trains from train.seed itself
+    CHECK(std::set<std::uint64_t>(seed.begin(), seed.end()).size() == seed.size());
+    const auto best = std::size_t(std::max_element(score.begin(), score.end()) - score.begin());
+    const auto kept = text.find("keeping candidate ");
+    if (candidates == 1) CHECK(kept == std::string::npos);
+    else CHECK(text.substr(kept + 18, 1) == std::to_string(best + 1));
+  }
 }
 
 TEST_CASE("the Table 8 budgets and the reward names are those of the paper", "[experiment]") {

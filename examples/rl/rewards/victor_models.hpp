@@ -19,6 +19,7 @@
 #include "victor/motion/mpe_model.hpp"
 #include "victor/motion/text_table.hpp"
 #include "victor/motion/trainer.hpp"
+#include "victor/motion/validation.hpp"
 #include "victor/reward/reward_model.hpp"
 #include "videos.hpp"
 
@@ -44,6 +45,12 @@ struct MpeSettings {
   MpeTrainConfig train = tw::LearnedRewardSettings{}.mpe;
   FilteredSelection selection = tw::LearnedRewardSettings{}.selection;
   float lambda_c = tw::LearnedRewardSettings{}.lambda_c;
+  // MPEs trained from different seeds, of which `victor` keeps the one whose progress best ranks held-out motion
+  // videos' frames by steps to go (progress_concordance); candidate 0 has train.seed itself. One, the paper's, by
+  // default: the score did not predict PPO success. On one video set 5 candidates of concordance 0.852, 0.852, 0.848,
+  // 0.841, 0.840 summed 2.36, 2.38, 1.83, 0.74, 0.88 of mean success over 4 short tasks; on another 4 of 0.846,
+  // 0.841, 0.839, 0.831 summed 0.89, 1.23, 1.86, 1.35 (issue 5's notes).
+  int candidates = 1;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
 
@@ -55,6 +62,8 @@ struct MpeSettings {
 struct TrainedMpe {
   VictorMpe model;
   float progress_range = 36;
+  std::uint64_t seed = 0;    // MpeTrainConfig::seed
+  double concordance = -1;   // progress_concordance on the validation videos; -1 when not measured
 };
 
 inline float progress_range(const VictorMpe& mpe, const Matrix& text, const VideoSet& videos) {
@@ -91,13 +100,23 @@ inline TrainedMpe train_mpe(const MpeSettings& s, const Matrix& text, const Vide
   MpeTrainer<VictorMpe> trainer(model, text, s.train, std::move(rivals));
   trainer.train(videos.videos, arbitrary.videos, nn::ProgressBar(s.train.steps, "mpe", s.progress_bar && ::isatty(STDERR_FILENO)));
   const float range = progress_range(model, text, videos);
-  return {std::move(model), range};
+  return {std::move(model), range, s.train.seed};
 }
 
-// The full model: trained on motion-level videos only.
-inline TrainedMpe train_victor(const MpeSettings& s, const VideoSet& motions, const VideoSet& arbitrary) {
+// The training seed of candidate k of MpeSettings::candidates: train.seed for the first, independent streams after.
+inline std::uint64_t candidate_seed(const MpeSettings& s, int k) {
+  return k == 0 ? s.train.seed : tw::Rng::derive(s.train.seed, std::uint64_t(k));
+}
+
+// The full model: trained on motion-level videos only, scored on the held-out `validation` motion videos.
+inline TrainedMpe train_victor(MpeSettings s, int candidate, const VideoSet& motions, const VideoSet& arbitrary,
+                               const VideoSet& validation) {
   const auto schema = schemas::paper_sim();
-  return train_mpe(s, motion_text_table(*schema, s.text), motions, arbitrary, stage_rivals(*schema));
+  const Matrix text = motion_text_table(*schema, s.text);
+  s.train.seed = candidate_seed(s, candidate);
+  TrainedMpe mpe = train_mpe(s, text, motions, arbitrary, stage_rivals(*schema));
+  mpe.concordance = progress_concordance(mpe.model, text, validation.videos).mean;
+  return mpe;
 }
 
 // `victor-task`: the same objective with every task video labelled by its instruction.

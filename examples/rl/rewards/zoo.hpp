@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <cstdio>
 #include <exception>
 #include <functional>
 #include <memory>
@@ -34,6 +36,7 @@ struct ZooSettings {
   int arbitrary = 150;   // arbitrary-movement videos, the negatives of L_mcn
   int arbitrary_length = 20;
   int frame = 64;        // frames are rendered at frame x frame (the MPE's input size)
+  double validation_share = 0.2;  // held-out motion videos per motion, as a share of per_motion (at least 2)
   MpeSettings mpe;
   LivSettings liv;
   LorelSettings lorel;
@@ -57,6 +60,9 @@ class RewardZoo {
     if (victor) {
       say(log, "making motion-level videos (" + std::to_string(s.per_motion) + " per motion) ...");
       motions_ = motion_videos(*schemas::paper_sim(), s.per_motion, s.frame, s.seed * 3 + 1);
+      // Scores the MPE candidates (MpeSettings::candidates) on videos none of them trained on.
+      const int held_out = std::max(2, int(std::lround(s.per_motion * s.validation_share)));
+      validation_ = motion_videos(*schemas::paper_sim(), held_out, s.frame, tw::Rng::derive(s.seed * 3 + 1, 1));
     }
     if (victor || wants("victor-task")) arbitrary_ = arbitrary_videos(*schemas::paper_sim(), s.arbitrary, s.arbitrary_length, s.frame, s.seed * 3 + 2);
     if (tasks) {
@@ -64,7 +70,11 @@ class RewardZoo {
       tasks_ = task_videos(*schemas::paper_sim(), s.per_task, s.frame, s.seed * 3 + 3);
     }
     std::vector<std::pair<std::string, std::function<void()>>> jobs;
-    if (victor) jobs.emplace_back("victor MPE (motion videos)", [&] { victor_.emplace(train_victor(settings_.mpe, motions_, arbitrary_)); });
+    const int candidates = victor ? std::max(1, s.mpe.candidates) : 0;
+    auto victors = std::vector<std::optional<TrainedMpe>>(std::size_t(candidates));
+    for (int k = 0; k < candidates; ++k)
+      jobs.emplace_back("victor MPE (motion videos" + (candidates > 1 ? ", candidate " + std::to_string(k + 1) : "") + ")",
+                        [&, k] { victors[std::size_t(k)].emplace(train_victor(settings_.mpe, k, motions_, arbitrary_, validation_)); });
     if (wants("victor-task"))
       jobs.emplace_back("victor-task MPE (task videos)",
                         [&] { task_mpe_.emplace(train_mpe(settings_.mpe, task_text_table(s.mpe.text), tasks_, arbitrary_)); });
@@ -73,6 +83,7 @@ class RewardZoo {
     for (const auto& j : jobs) say(log, "training " + j.first + " ...");
     if (jobs.size() > 1) settings_.mpe.progress_bar = false;  // one bar per line: only when training alone
     run_parallel(jobs.size(), std::max(1, s.threads), [&](std::size_t i) { jobs[i].second(); });
+    if (victor) keep_best(victors, log);
     if (!jobs.empty()) say(log, "reward models trained");
   }
 
@@ -123,12 +134,27 @@ class RewardZoo {
     if (!m) throw error("RewardZoo: the model of reward \"" + name + "\" was not trained (name it in --rewards)");
     return *m;
   }
+  // `victor` keeps the candidate of highest progress concordance (the first among equals).
+  void keep_best(std::vector<std::optional<TrainedMpe>>& victors, std::ostream* log) {
+    std::size_t best = 0;
+    std::string scores;
+    for (std::size_t k = 0; k < victors.size(); ++k) {
+      if (victors[k]->concordance > victors[best]->concordance) best = k;
+      char score[64];
+      std::snprintf(score, sizeof score, "%s%.3f (seed %llu)", k ? ", " : "", victors[k]->concordance,
+                    static_cast<unsigned long long>(victors[k]->seed));
+      scores += score;
+    }
+    say(log, "victor MPE progress concordance on held-out motion videos: " + scores +
+                 (victors.size() > 1 ? "; keeping candidate " + std::to_string(best + 1) : ""));
+    victor_.emplace(std::move(*victors[best]));
+  }
   static void say(std::ostream* log, const std::string& line) {
     if (log) *log << "[rewards] " << line << std::endl;
   }
 
   ZooSettings settings_;
-  VideoSet motions_, arbitrary_, tasks_;
+  VideoSet motions_, validation_, arbitrary_, tasks_;
   std::optional<TrainedMpe> victor_, task_mpe_;
   std::optional<LivModel> liv_;
   std::optional<LorelModel> lorel_;

@@ -1,0 +1,129 @@
+// Choosing among MPEs by cross-video progress concordance (victor/motion/validation.hpp): the pair count on
+// hand-made readings, the scoring of each motion's frames against its own text row with the trainer's context
+// frames (through a scripted model), its errors, and a trained MPE scoring far above an untrained one.
+#include <catch2/catch.hpp>
+
+#include <deque>
+
+#include "learn_config.hpp"
+#include "synthetic_videos.hpp"
+#include "victor/encoders/hash_text_encoder.hpp"
+#include "victor/encoders/pixel_encoder.hpp"
+#include "victor/motion/mpe_model.hpp"
+#include "victor/motion/text_table.hpp"
+#include "victor/motion/trainer.hpp"
+#include "victor/motion/validation.hpp"
+
+using namespace victor;
+
+namespace {
+
+// p of a frame is its one pixel's value; it checks that every frame's context is the frame `lag` earlier in
+// its video (the first while there is none), as MpeTrainer forms it.
+struct ScriptedModel {
+  using scalar_type = float;
+  struct tape_type {};
+  std::size_t lag = 0;
+  std::size_t context_lag() const { return lag; }
+  void forward(std::span<const ImageView> frames, std::span<const ImageView> context, nn::Mat<float>&, nn::Mat<float>&,
+               nn::Mat<float>& p, tape_type&) const {
+    REQUIRE(context.size() == (lag ? frames.size() : 0));
+    p.resize(Eigen::Index(frames.size()), 1);
+    for (std::size_t t = 0; t < frames.size(); ++t) {
+      if (lag) REQUIRE(context[t].data == frames[t >= lag ? t - lag : 0].data);
+      p(Eigen::Index(t), 0) = frames[t].data[0];
+    }
+  }
+};
+
+struct ScriptedVideos {
+  std::deque<Image> images;
+  std::vector<TrainingVideo> videos;
+  void add(MotionId motion, std::initializer_list<int> values) {
+    TrainingVideo v;
+    v.motion = motion;
+    for (int x : values) {
+      images.emplace_back(1, 1, 1);
+      images.back().pixels[0] = std::uint8_t(x);
+      v.frames.push_back(images.back().view());
+    }
+    videos.push_back(std::move(v));
+  }
+};
+
+}  // namespace
+
+TEST_CASE("cross_video_concordance: pairs of different videos, ranked by steps to go", "[learn][validation]") {
+  using R = ProgressReading;
+  // Ordered as steps to go across videos: every pair agrees.
+  const std::vector<R> rising{{2, -2, 0}, {1, -1, 0}, {0, 0, 0}, {2, -2, 1}, {1, -1, 1}, {0, 0, 1}};
+  CHECK(cross_video_concordance(rising) == 1.0);
+  // Reversed: every pair disagrees.
+  const std::vector<R> falling{{2, 2, 0}, {1, 1, 0}, {0, 0, 0}, {2, 2, 1}, {1, 1, 1}, {0, 0, 1}};
+  CHECK(cross_video_concordance(falling) == 0.0);
+  // Video 0 falls within itself, but both pairs across the videos agree: pairs within one video do not count.
+  const std::vector<R> within{{1, 5, 0}, {0, 0, 0}, {1, -10, 1}, {0, 10, 1}};
+  CHECK(cross_video_concordance(within) == 1.0);
+  // Equal scores count half; equal steps to go do not count.
+  const std::vector<R> ties{{1, 3, 0}, {0, 3, 1}, {1, 7, 2}};
+  CHECK(cross_video_concordance(ties) == Approx((0.5 + 0.0) / 2));
+  // Three videos, one pair out of order.
+  const std::vector<R> mixed{{0, 1, 0}, {1, 2, 1}, {2, 0, 2}};
+  CHECK(cross_video_concordance(mixed) == Approx(2.0 / 3));
+  // No pair from two videos: undefined.
+  const std::vector<R> one_video{{1, 0, 0}, {0, 1, 0}};
+  CHECK(cross_video_concordance(one_video) == -1.0);
+}
+
+TEST_CASE("progress_concordance scores each motion's frames against its own text row", "[learn][validation]") {
+  // Text rows: motion 0 at 100, motion 1 at 0, motion 2 at 50, l^n at 200.
+  Matrix text(4, 1);
+  text << 100, 0, 50, 200;
+  ScriptedVideos s;
+  s.add(0, {10, 40, 90});  // motion 0 rises towards its row: every cross-video pair agrees
+  s.add(0, {30, 60, 95});
+  s.add(1, {10, 40, 90});  // motion 1 moves away from its row: every pair disagrees
+  s.add(1, {20, 50, 80});
+  s.add(2, {0, 50});       // a single video of motion 2: no value
+  s.add(arbitrary_motion, {200, 0, 200});  // skipped
+  for (std::size_t lag : {0, 2}) {
+    INFO("context lag " << lag);
+    const ProgressConcordance c = progress_concordance(ScriptedModel{lag}, text, s.videos);
+    REQUIRE(c.per_motion.size() == 3);
+    CHECK(c.per_motion[0] == 1.0);
+    CHECK(c.per_motion[1] == 0.0);
+    CHECK(c.per_motion[2] == -1.0);
+    CHECK(c.mean == 0.5);
+  }
+
+  s.add(7, {1, 2, 3});
+  CHECK_THROWS_WITH(progress_concordance(ScriptedModel{}, text, s.videos),
+                    Catch::Contains("video 6 has motion 7") && Catch::Contains("0..2"));
+  CHECK_THROWS_WITH(progress_concordance(ScriptedModel{}, Matrix(1, 1), s.videos), Catch::Contains("got 1 rows"));
+  ScriptedVideos single;
+  single.add(0, {1, 2, 3});
+  single.add(1, {1, 2, 3});
+  CHECK_THROWS_WITH(progress_concordance(ScriptedModel{}, text, single.videos), Catch::Contains("no motion has two videos"));
+}
+
+TEST_CASE("a trained MPE's progress concordance on held-out videos is far above an untrained one's", "[learn][validation]") {
+  using Model = MotionProgressModel<PixelEncoder<float>>;
+  const test::SyntheticVideos train(1, 24, 16), held_out(2, 6, 0);
+  const HashTextEncoder text{.width = 16};
+  const Matrix table = motion_text_table(*test::synthetic_schema(), text);
+  auto model = [&](std::uint64_t seed) {
+    nn::Rng rng(seed);
+    return Model(PixelEncoder<float>({.input = 16, .hidden = {64}, .dim = 32}, rng), text.dim(), {.hidden = {32}}, rng);
+  };
+  const double untrained = progress_concordance(model(10), table, held_out.motion).mean;
+  double trained = 0;
+  for (std::uint64_t attempt = 0; attempt < 3 && trained < 0.8; ++attempt) {  // bounded retries
+    Model m = model(10 + attempt);
+    MpeTrainer trainer(m, table, {.steps = test::scaled_steps(240), .motion_videos = 16, .arbitrary_videos = 4,
+                                  .adam = {.lr = 3e-3}, .weights = {}, .seed = attempt});
+    trainer.train(train.motion, train.arbitrary);
+    trained = progress_concordance(m, table, held_out.motion).mean;
+  }
+  CHECK(trained >= 0.8);
+  CHECK(untrained < 0.7);
+}
