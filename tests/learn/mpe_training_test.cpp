@@ -36,10 +36,9 @@ double motion_accuracy(const Model& model, const Matrix& text, std::span<const T
   int right = 0, total = 0;
   Model::tape_type tape;
   nn::Mat<float> f, m, p;
-  const std::size_t lag = model.context_lag();
+  std::vector<ImageView> context;
   for (const auto& v : videos) {
-    std::vector<ImageView> context;
-    for (std::size_t t = 0; lag && t < v.frames.size(); ++t) context.push_back(v.frames[t >= lag ? t - lag : 0]);
+    context_frames(v.frames, model.context_lag(), context);
     model.forward(v.frames, context, f, m, p, tape);
     Matrix s;
     NegativeL2{}.pairwise(m, motions, s);

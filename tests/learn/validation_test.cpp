@@ -3,6 +3,7 @@
 // frames (through a scripted model), its errors, and a trained MPE scoring far above an untrained one.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <deque>
 
 #include "learn_config.hpp"
@@ -51,6 +52,19 @@ struct ScriptedVideos {
   }
 };
 
+// The definition, pair by pair in O(n^2): the reference the O(n log n) count must match exactly.
+double concordance_by_pairs(std::span<const ProgressReading> r) {
+  double agree = 0, pairs = 0;
+  for (std::size_t i = 0; i < r.size(); ++i)
+    for (std::size_t j = i + 1; j < r.size(); ++j) {
+      if (r[i].video == r[j].video || r[i].to_go == r[j].to_go) continue;
+      pairs += 1;
+      const double gain = r[i].to_go < r[j].to_go ? r[i].score - r[j].score : r[j].score - r[i].score;
+      agree += gain > 0 ? 1.0 : gain == 0 ? 0.5 : 0.0;
+    }
+  return pairs > 0 ? agree / pairs : -1.0;
+}
+
 }  // namespace
 
 TEST_CASE("cross_video_concordance: pairs of different videos, ranked by steps to go", "[learn][validation]") {
@@ -73,6 +87,35 @@ TEST_CASE("cross_video_concordance: pairs of different videos, ranked by steps t
   // No pair from two videos: undefined.
   const std::vector<R> one_video{{1, 0, 0}, {0, 1, 0}};
   CHECK(cross_video_concordance(one_video) == -1.0);
+}
+
+TEST_CASE("cross_video_concordance counts exactly as pair by pair, on sets of any size", "[learn][validation]") {
+  nn::Rng rng(5);
+  for (int trial = 0; trial < 200; ++trial) {
+    // Few distinct steps to go and scores, videos out of order: ties of both kinds and interleaved videos.
+    const std::size_t n = rng.index(40), videos = 1 + rng.index(5), to_go = 1 + rng.index(6), scores = 1 + rng.index(8);
+    std::vector<ProgressReading> r;
+    for (std::size_t i = 0; i < n; ++i)
+      r.push_back({rng.index(to_go), double(rng.index(scores)) - 3.5, rng.index(videos)});
+    INFO("trial " << trial << ", " << n << " readings");
+    REQUIRE(cross_video_concordance(r) == concordance_by_pairs(r));
+  }
+  // 2000 videos of 100 frames: 2 x 10^10 pairs, out of reach pair by pair. Progress that rises towards the end
+  // agrees on every pair. Scored backwards, video 0's pairs with each other video agree as they do with video 1
+  // alone, which the reference counts; the other videos' pairs still all agree.
+  std::vector<ProgressReading> large;
+  for (std::size_t v = 0; v < 2000; ++v)
+    for (std::size_t t = 0; t < 100; ++t) large.push_back({99 - t, double(t), v});
+  CHECK(cross_video_concordance(large) == 1.0);
+  for (std::size_t t = 0; t < 100; ++t) large[t].score = double(99 - t);
+  const double per_video_pair = 100.0 * 99, pairs = 2000.0 * 1999 / 2 * per_video_pair;
+  const double with_0 = concordance_by_pairs(std::span(large).first(200)) * per_video_pair;
+  REQUIRE(with_0 < per_video_pair);
+  CHECK(cross_video_concordance(large) ==
+        Approx((pairs - 1999 * per_video_pair + 1999 * with_0) / pairs).epsilon(1e-12));
+
+  std::vector<ProgressReading> broken{{1, 0.5, 0}, {0, std::nan(""), 3}};
+  CHECK_THROWS_WITH(cross_video_concordance(broken), Catch::Contains("reading 1 (video 3, 0 steps to go) scores NaN"));
 }
 
 TEST_CASE("progress_concordance scores each motion's frames against its own text row", "[learn][validation]") {

@@ -24,6 +24,17 @@ struct MpeHeadConfig {
   int context_lag = 0;
 };
 
+// The motion context of frame t of a video: the frame `lag` steps earlier, the video's first where there is none.
+// Training, validation and evaluation must all agree on this rule, so it lives here once.
+constexpr std::size_t context_index(std::size_t t, std::size_t lag) { return t >= lag ? t - lag : 0; }
+
+// A whole video's context frames as MotionProgressModel::forward takes them: empty without a lag.
+inline void context_frames(std::span<const ImageView> frames, std::size_t lag, std::vector<ImageView>& out) {
+  out.clear();
+  if (lag)
+    for (std::size_t t = 0; t < frames.size(); ++t) out.push_back(frames[context_index(t, lag)]);
+}
+
 namespace detail {
 template <class E, bool = TrainableImageEncoder<E>>
 struct encoder_scalar {
@@ -77,8 +88,7 @@ class MotionProgressModel {
   std::size_t context_lag() const { return std::size_t(heads_.context_lag); }
 
   // f, m, p for a batch of frames, recording the tape for backward. With a context lag, `context` holds for
-  // every frame the frame context_lag() steps earlier in its video (its first frame where the video is shorter);
-  // without one it is empty.
+  // every frame its context frame (context_index); without one it is empty.
   void forward(std::span<const ImageView> frames, std::span<const ImageView> context, nn::Mat<T>& f, nn::Mat<T>& m,
                nn::Mat<T>& p, tape_type& tape) const {
     if (context.size() != (context_lag() ? frames.size() : 0))

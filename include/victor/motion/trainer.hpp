@@ -17,6 +17,7 @@
 #include "victor/io/safetensors.hpp"
 #include "victor/knowledge/schema.hpp"
 #include "victor/motion/losses.hpp"
+#include "victor/motion/mpe_model.hpp"
 #include "victor/motion/training_video.hpp"
 #include "victor/nn/adam.hpp"
 #include "victor/nn/checkpoint.hpp"
@@ -125,7 +126,7 @@ class MpeTrainer {
       for (std::size_t x = 0; x < 3; ++x) {
         const std::size_t f = triplet[x];
         frames_.push_back(v.frames[f]);
-        if (lag) context_.push_back(v.frames[f >= lag ? f - lag : 0]);
+        if (lag) context_.push_back(v.frames[context_index(f, lag)]);
         label.done[x] = config_.anchor_to_go && is_motion
                             ? 1.0f - float(v.frames.size() - 1 - f) / float(longest_[std::size_t(v.motion)] - 1)
                             : float(f) / float(v.frames.size() - 1);

@@ -7,12 +7,15 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "victor/error.hpp"
+#include "victor/motion/mpe_model.hpp"
 #include "victor/motion/training_video.hpp"
 #include "victor/nn/parameter.hpp"
 #include "victor/similarity/negative_l2.hpp"
@@ -32,23 +35,79 @@ struct ProgressReading {
   std::size_t video;
 };
 
+namespace detail {
+
+// Twice the number of pairs of `r` with different steps to go whose scores agree (a tie in score counting one,
+// so half of two), and the number of such pairs: O(n log n) with a Fenwick tree over score ranks, readings
+// visited from the most steps to go down, so every earlier reading of another to-go group is one of a pair.
+struct PairCount {
+  std::uint64_t agree2 = 0, pairs = 0;
+};
+inline PairCount count_ordered_pairs(std::span<const ProgressReading> r, std::vector<std::size_t>& order,
+                                     std::vector<double>& ranks, std::vector<std::uint64_t>& tree) {
+  order.resize(r.size());
+  for (std::size_t i = 0; i < r.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return r[a].to_go > r[b].to_go; });
+  ranks.clear();
+  for (const auto& x : r) ranks.push_back(x.score);
+  std::sort(ranks.begin(), ranks.end());
+  ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
+  tree.assign(ranks.size() + 1, 0);
+  auto rank = [&](double score) { return std::size_t(std::lower_bound(ranks.begin(), ranks.end(), score) - ranks.begin()); };
+  auto below = [&](std::size_t k) {  // inserted readings of rank < k
+    std::uint64_t n = 0;
+    for (; k > 0; k -= k & (~k + 1)) n += tree[k];
+    return n;
+  };
+  PairCount c;
+  std::uint64_t inserted = 0;
+  for (std::size_t g = 0; g < order.size();) {
+    std::size_t end = g;
+    while (end < order.size() && r[order[end]].to_go == r[order[g]].to_go) ++end;
+    for (std::size_t i = g; i < end; ++i) {  // every inserted reading has more steps to go than this one
+      const std::size_t k = rank(r[order[i]].score);
+      const std::uint64_t lower = below(k), not_higher = below(k + 1);
+      c.agree2 += 2 * lower + (not_higher - lower);
+      c.pairs += inserted;
+    }
+    for (std::size_t i = g; i < end; ++i, ++inserted)
+      for (std::size_t k = rank(r[order[i]].score) + 1; k < tree.size(); k += k & (~k + 1)) ++tree[k];
+    g = end;
+  }
+  return c;
+}
+
+}  // namespace detail
+
 // Among pairs of readings from different videos with different steps to go, the fraction whose scores are ordered
 // as their steps to go are (fewer to go, higher score); a tie in score counts half. -1 when there is no such pair.
+// All pairs less those within each video, each counted in O(n log n), so held-out sets of any size are cheap.
 inline double cross_video_concordance(std::span<const ProgressReading> r) {
-  double agree = 0, pairs = 0;
   for (std::size_t i = 0; i < r.size(); ++i)
-    for (std::size_t j = i + 1; j < r.size(); ++j) {
-      if (r[i].video == r[j].video || r[i].to_go == r[j].to_go) continue;
-      pairs += 1;
-      const double gain = (r[i].to_go < r[j].to_go) ? r[i].score - r[j].score : r[j].score - r[i].score;
-      agree += gain > 0 ? 1.0 : gain == 0 ? 0.5 : 0.0;
-    }
-  return pairs > 0 ? agree / pairs : -1.0;
+    if (std::isnan(r[i].score))
+      throw shape_error("cross_video_concordance: reading " + std::to_string(i) + " (video " +
+                        std::to_string(r[i].video) + ", " + std::to_string(r[i].to_go) + " steps to go) scores NaN");
+  std::vector<ProgressReading> by_video(r.begin(), r.end());
+  std::stable_sort(by_video.begin(), by_video.end(), [](const auto& a, const auto& b) { return a.video < b.video; });
+  std::vector<std::size_t> order;
+  std::vector<double> ranks;
+  std::vector<std::uint64_t> tree;
+  detail::PairCount all = detail::count_ordered_pairs(by_video, order, ranks, tree);
+  const std::span<const ProgressReading> sorted(by_video);
+  for (std::size_t v = 0; v < sorted.size();) {
+    std::size_t end = v;
+    while (end < sorted.size() && sorted[end].video == sorted[v].video) ++end;
+    const detail::PairCount within = detail::count_ordered_pairs(sorted.subspan(v, end - v), order, ranks, tree);
+    all.agree2 -= within.agree2;
+    all.pairs -= within.pairs;
+    v = end;
+  }
+  return all.pairs > 0 ? double(all.agree2) / 2.0 / double(all.pairs) : -1.0;
 }
 
 // The concordance of `model` on `videos` (motion videos labelled with text-table rows; arbitrary ones are skipped)
 // against `text` (motion_text_table: one row per motion, l^n last). Frames are scored in the model's own batches,
-// with a motion context as the trainer forms it (the frame context_lag() earlier, the first where there is none).
+// with each frame's motion context (context_frames) as the trainer forms it.
 template <class Model, class S = NegativeL2>
 ProgressConcordance progress_concordance(const Model& model, const Matrix& text, std::span<const TrainingVideo> videos,
                                          S sim = {}) {
@@ -66,10 +125,8 @@ ProgressConcordance progress_concordance(const Model& model, const Matrix& text,
     if (video.motion < 0 || video.motion >= motions)
       throw shape_error("progress_concordance: video " + std::to_string(v) + " has motion " + std::to_string(video.motion) +
                         ", not a row of the text table (0.." + std::to_string(motions - 1) + ")");
-    const std::size_t lag = model.context_lag(), n = video.frames.size();
-    context.clear();
-    if (lag)
-      for (std::size_t t = 0; t < n; ++t) context.push_back(video.frames[t >= lag ? t - lag : 0]);
+    const std::size_t n = video.frames.size();
+    context_frames(video.frames, model.context_lag(), context);
     model.forward(video.frames, context, f, m, p, tape);
     const auto goal = text.row(Eigen::Index(video.motion));
     for (std::size_t t = 0; t < n; ++t)
