@@ -47,9 +47,9 @@ struct MpeSettings {
   float lambda_c = tw::LearnedRewardSettings{}.lambda_c;
   // MPEs trained from different seeds, of which `victor` keeps the one whose progress best ranks held-out motion
   // videos' frames by steps to go (progress_concordance); candidate 0 has train.seed itself. One, the paper's, by
-  // default: the score did not predict PPO success. On one video set 5 candidates of concordance 0.852, 0.852, 0.848,
-  // 0.841, 0.840 summed 2.36, 2.38, 1.83, 0.74, 0.88 of mean success over 4 short tasks; on another 4 of 0.846,
-  // 0.841, 0.839, 0.831 summed 0.89, 1.23, 1.86, 1.35 (issue 5's notes).
+  // default: keeping the best of 3 was not shown to raise PPO success. Against candidate 0 alone it changed the sum
+  // of mean success over 4 short tasks (9 PPO seeds each) by -0.43, -0.25, 0, +0.28 and +0.62 on 5 video sets,
+  // a mean of +0.04 against a standard error of about 0.2 (issue 5's notes).
   int candidates = 1;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };

@@ -3,7 +3,7 @@
 // videos: for two frames of *different* videos of motion b, does S(p, l^b) rank them by how many steps remain?
 // Within one expert video nearly every MPE's progress rises, so that says little; a policy, though, is rewarded
 // by comparing the states it visits, which start anywhere, as the videos of a random-start motion set do. On the
-// toy world this score ranked 5 MPE instances of one video set as PPO did, but not 4 of another (issue 5's notes).
+// toy world, keeping the best of 3 MPEs by this score did not measurably raise PPO success (issue 5's notes).
 #pragma once
 
 #include <algorithm>
