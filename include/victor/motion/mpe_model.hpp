@@ -25,7 +25,8 @@ struct MpeHeadConfig {
 };
 
 // The motion context of frame t of a video: the frame `lag` steps earlier, the video's first where there is none.
-// Training, validation and evaluation must all agree on this rule, so it lives here once.
+// The trainer and progress_concordance call it; the streaming evaluator keeps the same rule with its ring buffer of
+// recent embeddings (MotionProgressEvaluator::recall_context), since it sees one frame at a time.
 constexpr std::size_t context_index(std::size_t t, std::size_t lag) { return t >= lag ? t - lag : 0; }
 
 // A whole video's context frames as MotionProgressModel::forward takes them: empty without a lag.
