@@ -1,11 +1,13 @@
 // Tests for `victor-toyworld experiment` and its pieces: a tiny configuration runs end to end and
 // writes results.json in the documented shape, the tables and valid, non-trivial PNG figures; the zoo
-// keeps the best of several MPE candidates; bad command lines give exit code 2, an unknown task or
+// keeps the best of several MPE candidates, or averages them; bad command lines give exit code 2, an unknown task or
 // reward exit code 1.
 #include <catch2/catch.hpp>
 
 #include <stb/stb_image.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -40,6 +42,17 @@ double ink_share(const fs::path& png, int& w, int& h) {
   for (int i = 0; i < w * h; ++i) ink += p[3 * i] < 200 || p[3 * i + 1] < 200 || p[3 * i + 2] < 200;
   stbi_image_free(p);
   return double(ink) / double(w * h);
+}
+
+// A zoo that trains its MPEs in moments: 4 videos per motion, 5 steps from seed 7.
+rl::ZooSettings tiny_zoo() {
+  rl::ZooSettings s;
+  s.per_motion = 4;
+  s.arbitrary = 4;
+  s.mpe.train.steps = 5;
+  s.mpe.train.seed = 7;
+  s.mpe.progress_bar = false;
+  return s;
 }
 
 }  // namespace
@@ -97,16 +110,13 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command("experiment --tasks \"fly to the moon\" --rewards sparse --seeds 1 --out /tmp/victor_rl_x") == 1);
   CHECK(run_command("experiment --tasks all --rewards telepathy --seeds 1 --out /tmp/victor_rl_x") == 1);
   CHECK(run_command("experiment --tasks all --rewards victor --seeds 1 --mpe-candidates 0 --out /tmp/victor_rl_x") == 2);
+  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --shaping-gamma 0.3 --out /tmp/victor_rl_x") == 2);
+  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --mpe-ensemble 1 --out /tmp/victor_rl_x") == 2);
 }
 
 // MpeSettings::candidates: every candidate is scored on the held-out motion videos and `victor` keeps the best.
 TEST_CASE("the zoo keeps the MPE candidate of highest progress concordance", "[experiment]") {
-  rl::ZooSettings s;
-  s.per_motion = 4;
-  s.arbitrary = 4;
-  s.mpe.train.steps = 5;
-  s.mpe.train.seed = 7;
-  s.mpe.progress_bar = false;
+  rl::ZooSettings s = tiny_zoo();
   for (int candidates : {1, 3}) {
     INFO(candidates << " candidates");
     s.mpe.candidates = candidates;
@@ -139,6 +149,99 @@ TEST_CASE("the zoo keeps the MPE candidate of highest progress concordance", "[e
   }
 }
 
+// MpeSettings::ensemble: `victor` averages the potentials of every candidate, each the reward that a zoo of that
+// candidate alone gives (the same videos: they follow ZooSettings::seed, not the MPE's training seed).
+TEST_CASE("the zoo's ensemble averages the potentials of its MPE candidates", "[experiment]") {
+  rl::ZooSettings s = tiny_zoo();
+  s.mpe.candidates = 2;
+  s.mpe.ensemble = true;
+  std::ostringstream log;
+  const rl::RewardZoo ensemble(s, {"victor"}, &log);
+  CHECK(log.str().find("averaging the potentials of all 2 candidates") != std::string::npos);
+  const int task = tw::task_index("pick the blue block");
+  const std::vector<tw::World> frames = tw::run_task(task, 3).frames;
+  const std::vector<double> mean = rl::potential_curve(*ensemble.make("victor", task), frames, task, s.frame);
+  std::vector<std::vector<double>> alone;
+  for (int k : {0, 1}) {
+    rl::ZooSettings one = s;
+    one.mpe.candidates = 1;
+    one.mpe.train.seed = rl::candidate_seed(s.mpe, k);
+    const auto reward = rl::RewardZoo(one, {"victor"}, nullptr).make("victor", task);
+    alone.push_back(rl::potential_curve(*reward, frames, task, s.frame));
+  }
+  REQUIRE(mean.size() == frames.size());
+  REQUIRE(alone[0].size() == mean.size());
+  double apart = 0;
+  for (std::size_t t = 0; t < mean.size(); ++t) {
+    CHECK(mean[t] == Approx((alone[0][t] + alone[1][t]) / 2).margin(1e-6));
+    apart = std::max(apart, std::abs(alone[0][t] - alone[1][t]));
+  }
+  CHECK(apart > 1e-3);  // two different models, so their mean is neither one
+}
+
+namespace {
+// A reward function that gives every environment the same reward and potential, and records its calls.
+struct ConstantReward final : rl::RewardFunction {
+  ConstantReward(float r, float phi, bool frames, bool motion) : r(r), phi(phi), frames(frames), motion(motion) {}
+  bool needs_frames() const override { return frames; }
+  bool needs_motion() const override { return motion; }
+  void begin(std::size_t n) override { envs = n; }
+  void reset(std::size_t i, const victor::Observation&) override { last_reset = int(i); }
+  void step(std::span<const victor::Observation>, std::span<float> reward, std::span<float> potential) override {
+    std::fill(reward.begin(), reward.end(), r);
+    std::fill(potential.begin(), potential.end(), phi);
+  }
+  float r, phi;
+  bool frames, motion;
+  std::size_t envs = 0;
+  int last_reset = -1;
+};
+
+// A baseline's potential that reads 1, 2, 3, ... at its successive calls.
+struct CountingPotential final : rl::ShapedPotential {
+  void raw_potentials(std::span<const victor::Observation>, std::span<float> out, std::size_t) override {
+    for (auto& v : out) v = ++calls;
+  }
+  float calls = 0;
+};
+}  // namespace
+
+TEST_CASE("a baseline's potential is shaped with gamma 1 by default, or the one it is given", "[experiment]") {
+  for (const float gamma : {1.f, 0.5f}) {
+    INFO("gamma " << gamma);
+    CountingPotential p;
+    if (gamma != 1.f) p.shape_with(gamma);
+    p.begin(1);
+    p.reset(0, victor::Observation{});  // phi(o_0) = 1
+    const victor::Observation obs;
+    float r = 0, phi = 0;
+    p.step(std::span<const victor::Observation>(&obs, 1), std::span<float>(&r, 1), std::span<float>(&phi, 1));
+    CHECK(phi == 2);
+    CHECK(r == Approx(gamma * 2 - 1));
+  }
+}
+
+TEST_CASE("MeanReward gives the mean reward and potential of its members and what any of them needs", "[experiment]") {
+  auto a = std::make_shared<ConstantReward>(1.f, 0.25f, false, false);
+  auto b = std::make_shared<ConstantReward>(-0.5f, 0.75f, true, false);
+  rl::MeanReward mean({a, b});
+  CHECK(mean.needs_frames());
+  CHECK_FALSE(mean.needs_motion());
+  CHECK(rl::MeanReward({a, std::make_shared<ConstantReward>(0.f, 0.f, false, true)}).needs_motion());
+  mean.begin(3);
+  mean.reset(2, victor::Observation{});
+  CHECK(a->envs == 3);
+  CHECK(b->last_reset == 2);
+  const std::vector<victor::Observation> obs(3);
+  std::vector<float> reward(3, 9.f), potential(3, 9.f);
+  mean.step(obs, reward, potential);
+  for (std::size_t i = 0; i < 3; ++i) {
+    CHECK(reward[i] == Approx(0.25));
+    CHECK(potential[i] == Approx(0.5));
+  }
+  CHECK_THROWS_WITH(rl::MeanReward({}), Catch::Contains("no member"));
+}
+
 TEST_CASE("the Table 8 budgets and the reward names are those of the paper", "[experiment]") {
   CHECK(rl::table8_budget(tw::task_index("reach the blue block")) == 30000);
   CHECK(rl::table8_budget(tw::task_index("open the box then open the light then open the drawer then reach the blue block")) == 500000);
@@ -156,6 +259,33 @@ TEST_CASE("the stage reward's potential rises stage by stage along an expert vid
   CHECK(std::find(phi.begin(), phi.end(), 0.5f) != phi.end());  // the middle stage is seen
 }
 
+// ZooSettings::shaping_gamma reaches the reward models' shaping: r_t = gamma * phi(o_t) - phi(o_{t-1}).
+TEST_CASE("the zoo's rewards are shaped with its gamma", "[experiment]") {
+  rl::ZooSettings s;
+  s.shaping_gamma = 0.9f;
+  const int task = tw::task_index("open the drawer then open the light");
+  const std::vector<tw::World> frames = tw::run_task(task, 3).frames;
+  for (const std::string name : {"stage", "victor-oracle"}) {
+    INFO(name);
+    const auto reward = rl::RewardZoo(s, {name}, nullptr).make(name, task);
+    rl::WorldObserver observer(s.frame);
+    victor::Observation obs;
+    reward->begin(1);
+    observer.observe(frames.front(), task, false, *reward, obs);
+    reward->reset(0, obs);
+    float r = 0, phi = 0, last = 0;
+    int rising = 0;
+    for (std::size_t t = 0; t < frames.size(); ++t) {
+      observer.observe(frames[t], task, tw::task_success(task, frames[t]), *reward, obs);
+      reward->step(std::span<const victor::Observation>(&obs, 1), std::span<float>(&r, 1), std::span<float>(&phi, 1));
+      if (t > 0) CHECK(r == Approx(0.9f * phi - last).margin(1e-6));
+      rising += t > 0 && phi > last;
+      last = phi;
+    }
+    CHECK(rising > 0);
+  }
+}
+
 // The ceiling reward: the core's OracleVictor on the toy world's geometric motion annotation. Along
 // expert videos (which the annotation never saw: the experts label their own frames) its potential
 // must climb from low to the goal's 1 with only small dips, e.g. where an approach curves.
@@ -163,6 +293,7 @@ TEST_CASE("the oracle VICtoR potential climbs along the expert video of every ta
   const rl::RewardZoo zoo(rl::ZooSettings{}, {"victor-oracle"}, nullptr);
   CHECK(zoo.make("victor-oracle", 0)->needs_motion());  // so environments annotate its observations
   CHECK_FALSE(zoo.make("sparse", 0)->needs_motion());
+  CHECK_FALSE(zoo.make("stage", 0)->needs_motion());  // StageOnly reads no motion: nothing to annotate
   for (int task = 0; task < tw::task_count; ++task)
     for (std::uint64_t seed : {3, 4}) {
       INFO(tw::task_names[std::size_t(task)] << ", expert seed " << seed);

@@ -1,19 +1,19 @@
 // The two ways reward functions give PPO its reward: a victor::RewardModel (which shapes itself,
-// §4.4), or a potential alone shaped here as r_t = phi(o_t) - phi(o_{t-1}) (the baselines, "we apply
-// the same reward shaping method for LIV and LOReL", §5.1); and the sparse reward, which adds nothing.
+// §4.4), or a potential alone shaped here as r_t = gamma * phi(o_t) - phi(o_{t-1}) (the baselines, "we apply
+// the same reward shaping method for LIV and LOReL", §5.1); the sparse reward, which adds nothing; and the
+// mean of several.
 #pragma once
 
+#include <algorithm>
 #include <memory>
 #include <optional>
 #include <span>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "task_env.hpp"
 #include "videos.hpp"
 #include "victor/knowledge/task_knowledge.hpp"
-#include "victor/motion/oracle_evaluator.hpp"
 
 namespace victor::rl {
 
@@ -31,17 +31,23 @@ class SparseReward final : public RewardFunction {
   }
 };
 
+// What a reward model reads from an observation beyond its object states.
+struct ObservationNeeds {
+  bool frames = false;
+  bool motion = false;  // the geometric motion annotation, which only an OracleMotionEvaluator reads
+};
+
 // Any victor::RewardModel (or wrapper) for one task; potentials and rewards are divided by the
 // potential's maximum so that every reward function spans [0, 1] over a task.
 template <class Model>
 class ModelReward final : public RewardFunction {
  public:
-  ModelReward(Model model, TaskKnowledge knowledge, bool frames)
-      : model_(std::move(model)), task_(model_.prepare(std::move(knowledge))), frames_(frames),
+  ModelReward(Model model, TaskKnowledge knowledge, ObservationNeeds needs)
+      : model_(std::move(model)), task_(model_.prepare(std::move(knowledge))), needs_(needs),
         scale_(1.f / model_.potential().maximum(task_->knowledge())) {}
 
-  bool needs_frames() const override { return frames_; }
-  bool needs_motion() const override { return std::is_same_v<typename Model::evaluator_type, OracleMotionEvaluator>; }
+  bool needs_frames() const override { return needs_.frames; }
+  bool needs_motion() const override { return needs_.motion; }
   void begin(std::size_t n) override {
     batch_.emplace(model_.begin_batch(task_, n));
     infos_.resize(n);
@@ -59,13 +65,49 @@ class ModelReward final : public RewardFunction {
  private:
   Model model_;
   std::shared_ptr<const typename Model::Task> task_;
-  bool frames_;
+  ObservationNeeds needs_;
   float scale_;
   std::optional<typename Model::Batch> batch_;
   std::vector<StepInfo> infos_;
 };
 
-// A reward model that gives only a potential, shaped with gamma = 1 as the paper does. Raw
+// The mean of several reward functions of one task: its potential is the mean of theirs, and so is its reward,
+// since a mean of shaped rewards is the shaping of the mean potential. Members see every observation.
+class MeanReward final : public RewardFunction {
+ public:
+  explicit MeanReward(std::vector<std::shared_ptr<RewardFunction>> members) : members_(std::move(members)) {
+    if (members_.empty()) throw error("MeanReward: no member reward function");
+  }
+  bool needs_frames() const override {
+    return std::any_of(members_.begin(), members_.end(), [](const auto& m) { return m->needs_frames(); });
+  }
+  bool needs_motion() const override {
+    return std::any_of(members_.begin(), members_.end(), [](const auto& m) { return m->needs_motion(); });
+  }
+  void begin(std::size_t n) override {
+    for (auto& m : members_) m->begin(n);
+  }
+  void reset(std::size_t i, const Observation& first) override {
+    for (auto& m : members_) m->reset(i, first);
+  }
+  void step(std::span<const Observation> obs, std::span<float> reward, std::span<float> potential) override {
+    const std::size_t n = obs.size();
+    reward_.resize(n), potential_.resize(n);
+    std::fill(reward.begin(), reward.end(), 0.f);
+    std::fill(potential.begin(), potential.end(), 0.f);
+    const float share = 1.f / float(members_.size());
+    for (auto& m : members_) {
+      m->step(obs, reward_, potential_);
+      for (std::size_t i = 0; i < n; ++i) reward[i] += share * reward_[i], potential[i] += share * potential_[i];
+    }
+  }
+
+ private:
+  std::vector<std::shared_ptr<RewardFunction>> members_;
+  std::vector<float> reward_, potential_;
+};
+
+// A reward model that gives only a potential, shaped with gamma = 1 as the paper does, or another gamma. Raw
 // potentials are mapped linearly so that the task's expert demonstrations run from 0 at their first
 // frame to 1 at their last (on average), putting every baseline on the scale of the success bonus.
 class ShapedPotential : public RewardFunction {
@@ -79,10 +121,12 @@ class ShapedPotential : public RewardFunction {
   void step(std::span<const Observation> obs, std::span<float> reward, std::span<float> potential) override {
     potentials(obs, potential, 0);
     for (std::size_t i = 0; i < obs.size(); ++i) {
-      reward[i] = potential[i] - last_[i];
+      reward[i] = gamma_ * potential[i] - last_[i];
       last_[i] = potential[i];
     }
   }
+
+  void shape_with(float gamma) { gamma_ = gamma; }
 
   // Fits the linear map on up to `limit` demonstrations of `task` (videos labelled with the task index).
   void calibrate(const VideoSet& demos, int task, int limit = 20) {
@@ -119,7 +163,7 @@ class ShapedPotential : public RewardFunction {
   }
 
   std::vector<float> last_;
-  float offset_ = 0, scale_ = 1;
+  float offset_ = 0, scale_ = 1, gamma_ = 1;
 };
 
 }  // namespace victor::rl

@@ -6,8 +6,9 @@
 
 #include <algorithm>
 #include <memory>
-#include <unistd.h>
+#include <span>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
 #include "learned_reward.hpp"
@@ -51,6 +52,10 @@ struct MpeSettings {
   // of mean success over 4 short tasks (9 PPO seeds each) by -0.43, -0.25, 0, +0.28 and +0.62 on 5 video sets,
   // a mean of +0.04 against a standard error of about 0.2 (issue 5's notes).
   int candidates = 1;
+  // Instead of keeping one candidate, `victor` averages the potentials of all of them (MeanReward). Off: with 3,
+  // the 4-task success sum (9 PPO seeds) was 1.71 and 1.22 on 2 video sets, against 2.09 and 0.95 for candidate 0
+  // alone, at 3 times the MPE cost (issue 5's notes).
+  bool ensemble = false;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
 
@@ -130,24 +135,38 @@ inline Matrix task_text_table(const HashTextEncoder& text) {
 
 // The VICtoR pipeline for one task: ground-truth states -> ExactMatch stage -> learned MPE -> Potential.
 template <class Potential>
-std::shared_ptr<RewardFunction> victor_reward(const TrainedMpe& mpe, const MpeSettings& s, int task) {
+std::shared_ptr<RewardFunction> victor_reward(const TrainedMpe& mpe, const MpeSettings& s, int task, float gamma) {
   using Model = RewardModel<GroundTruthStates, ExactMatch, VictorEvaluator, Potential>;
   VictorEvaluator evaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, WellPosedProgress{mpe.progress_range},
                             s.lambda_c, s.selection);
-  return std::make_shared<ModelReward<Model>>(Model(GroundTruthStates{}, ExactMatch{}, std::move(evaluator)),
-                                              toy_task_knowledge(task), true);
+  return std::make_shared<ModelReward<Model>>(
+      Model(GroundTruthStates{}, ExactMatch{}, std::move(evaluator), Potential{}, gamma), toy_task_knowledge(task),
+      ObservationNeeds{.frames = true});
 }
 
-// The Stage baseline: phi = the stage number of the ground-truth states; no frames needed.
-inline std::shared_ptr<RewardFunction> stage_reward(int task) {
+// The same pipeline over several MPEs: one reward model each, their potentials averaged (MpeSettings::ensemble).
+template <class Potential>
+std::shared_ptr<RewardFunction> victor_reward(std::span<const TrainedMpe> mpes, const MpeSettings& s, int task,
+                                              float gamma) {
+  if (mpes.size() == 1) return victor_reward<Potential>(mpes.front(), s, task, gamma);
+  std::vector<std::shared_ptr<RewardFunction>> members;
+  for (const TrainedMpe& mpe : mpes) members.push_back(victor_reward<Potential>(mpe, s, task, gamma));
+  return std::make_shared<MeanReward>(std::move(members));
+}
+
+// The Stage baseline: phi = the stage number of the ground-truth states; it needs neither frames nor the
+// motion annotation (StageOnly reads no motion, so the evaluator sees none).
+inline std::shared_ptr<RewardFunction> stage_reward(int task, float gamma) {
   using Model = RewardModel<GroundTruthStates, ExactMatch, OracleMotionEvaluator, StageOnly>;
-  return std::make_shared<ModelReward<Model>>(Model{}, toy_task_knowledge(task), false);
+  return std::make_shared<ModelReward<Model>>(Model({}, {}, {}, {}, gamma), toy_task_knowledge(task),
+                                              ObservationNeeds{});
 }
 
 // `victor-oracle`: the full pipeline with a perfect Motion Progress Evaluator, the motion and its
 // progress read off the world's geometry (toyworld::task_motion_at): the ceiling of `victor`.
-inline std::shared_ptr<RewardFunction> oracle_reward(int task) {
-  return std::make_shared<ModelReward<OracleVictor>>(OracleVictor{}, toy_task_knowledge(task), false);
+inline std::shared_ptr<RewardFunction> oracle_reward(int task, float gamma) {
+  return std::make_shared<ModelReward<OracleVictor>>(OracleVictor({}, {}, {}, {}, gamma), toy_task_knowledge(task),
+                                                     ObservationNeeds{.motion = true});
 }
 
 // `victor-task`: phi = the well-posed progress of the frame towards the instruction, S(p, l^task).

@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 #include <ostream>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -37,6 +38,10 @@ struct ZooSettings {
   int arbitrary_length = 20;
   int frame = 64;        // frames are rendered at frame x frame (the MPE's input size)
   double validation_share = 0.2;  // held-out motion videos per motion, as a share of per_motion (at least 2)
+  // Every shaped reward is r_t = gamma * phi(o_t) - phi(o_{t-1}). The paper's is 1 (§4.4); Ng et al.'s policy
+  // invariance needs PPO's discount, but 0.99 lowered victor's 4-task success sum (9 PPO seeds) from 2.09 to 1.17
+  // on video set 0 (issue 5's notes).
+  float shaping_gamma = 1;
   MpeSettings mpe;
   LivSettings liv;
   LorelSettings lorel;
@@ -83,7 +88,7 @@ class RewardZoo {
     for (const auto& j : jobs) say(log, "training " + j.first + " ...");
     if (jobs.size() > 1) settings_.mpe.progress_bar = false;  // one bar per line: only when training alone
     run_parallel(jobs.size(), std::max(1, s.threads), [&](std::size_t i) { jobs[i].second(); });
-    if (victor) keep_best(victors, log);
+    if (victor) keep(victors, log);
     if (!jobs.empty()) say(log, "reward models trained");
   }
 
@@ -93,17 +98,19 @@ class RewardZoo {
   // A fresh reward function for one task; safe to call from several threads.
   std::shared_ptr<RewardFunction> make(const std::string& name, int task) const {
     if (name == "sparse") return std::make_shared<SparseReward>();
-    if (name == "stage") return stage_reward(task);
-    if (name == "victor-oracle") return oracle_reward(task);
-    if (name == "victor") return victor_reward<Hierarchical>(need(victor_, name), settings_.mpe, task);
-    if (name == "victor-stage") return victor_reward<StageOnly>(need(victor_, name), settings_.mpe, task);
-    if (name == "victor-stage-motion") return victor_reward<StageMotion>(need(victor_, name), settings_.mpe, task);
+    const float gamma = settings_.shaping_gamma;
+    if (name == "stage") return stage_reward(task, gamma);
+    if (name == "victor-oracle") return oracle_reward(task, gamma);
+    if (name == "victor") return victor_reward<Hierarchical>(victor_mpes(name), settings_.mpe, task, gamma);
+    if (name == "victor-stage") return victor_reward<StageOnly>(victor_mpes(name), settings_.mpe, task, gamma);
+    if (name == "victor-stage-motion") return victor_reward<StageMotion>(victor_mpes(name), settings_.mpe, task, gamma);
     std::shared_ptr<ShapedPotential> r;
     if (name == "victor-task") r = std::make_shared<TaskMpeReward>(need(task_mpe_, name), settings_.mpe.text, task);
     else if (name == "liv") r = std::make_shared<LivReward>(need(liv_, name), settings_.liv.text, task);
     else if (name == "lorel") r = std::make_shared<LorelReward>(need(lorel_, name), settings_.lorel.text, task);
     else throw parse_error("unknown reward \"" + name + "\"");
     r->calibrate(tasks_, task);
+    r->shape_with(gamma);
     return r;
   }
 
@@ -129,13 +136,21 @@ class RewardZoo {
   }
 
  private:
+  static error untrained(const std::string& name) {
+    return error("RewardZoo: the model of reward \"" + name + "\" was not trained (name it in --rewards)");
+  }
   template <class M>
   static const M& need(const std::optional<M>& m, const std::string& name) {
-    if (!m) throw error("RewardZoo: the model of reward \"" + name + "\" was not trained (name it in --rewards)");
+    if (!m) throw untrained(name);
     return *m;
   }
-  // `victor` keeps the candidate of highest progress concordance (the first among equals).
-  void keep_best(std::vector<std::optional<TrainedMpe>>& victors, std::ostream* log) {
+  std::span<const TrainedMpe> victor_mpes(const std::string& name) const {
+    if (victor_.empty()) throw untrained(name);
+    return victor_;
+  }
+  // `victor` keeps the candidate of highest progress concordance (the first among equals), or all of them to
+  // average with MpeSettings::ensemble.
+  void keep(std::vector<std::optional<TrainedMpe>>& victors, std::ostream* log) {
     std::size_t best = 0;
     std::string scores;
     for (std::size_t k = 0; k < victors.size(); ++k) {
@@ -145,9 +160,12 @@ class RewardZoo {
                     static_cast<unsigned long long>(victors[k]->seed));
       scores += score;
     }
+    const bool all = settings_.mpe.ensemble && victors.size() > 1;
     say(log, "victor MPE progress concordance on held-out motion videos: " + scores +
-                 (victors.size() > 1 ? "; keeping candidate " + std::to_string(best + 1) : ""));
-    victor_.emplace(std::move(*victors[best]));
+                 (all ? "; averaging the potentials of all " + std::to_string(victors.size()) + " candidates"
+                      : victors.size() > 1 ? "; keeping candidate " + std::to_string(best + 1) : ""));
+    for (std::size_t k = 0; k < victors.size(); ++k)
+      if (all || k == best) victor_.push_back(std::move(*victors[k]));
   }
   static void say(std::ostream* log, const std::string& line) {
     if (log) *log << "[rewards] " << line << std::endl;
@@ -155,7 +173,8 @@ class RewardZoo {
 
   ZooSettings settings_;
   VideoSet motions_, validation_, arbitrary_, tasks_;
-  std::optional<TrainedMpe> victor_, task_mpe_;
+  std::vector<TrainedMpe> victor_;  // one, or every candidate with MpeSettings::ensemble
+  std::optional<TrainedMpe> task_mpe_;
   std::optional<LivModel> liv_;
   std::optional<LorelModel> lorel_;
 };

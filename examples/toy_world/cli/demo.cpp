@@ -22,7 +22,8 @@ using namespace victor;
 int run(const std::vector<std::string>& argv) {
   namespace tw = victor::toyworld;
   const tw::cli::Args a(argv, {"--out", "--steps-scale", "--threads", "--envs", "--eval-episodes", "--per-motion",
-                               "--per-task", "--reward-steps", "--mpe-candidates", "--seed"});
+                               "--per-task", "--reward-steps", "--mpe-candidates", "--shaping-gamma", "--seed"},
+                        {"--mpe-ensemble"});
   const std::filesystem::path out = a.get("--out").value_or("victor-demo");
   const rl::ExperimentOptions options = rl::experiment_options(a);
   Eigen::setNbThreads(1);
@@ -77,5 +78,6 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(demo, {"demo", "the main demo: train the reward model, then PPO with victor, sparse and victor-oracle",
                                "[--out DIR] [--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] "
-                               "[--per-motion N] [--reward-steps N] [--mpe-candidates K] [--seed S]",
+                               "[--per-motion N] [--reward-steps N] [--mpe-candidates K [--mpe-ensemble]] "
+                               "[--shaping-gamma G] [--seed S]",
                                run});

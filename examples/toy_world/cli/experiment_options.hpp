@@ -16,7 +16,7 @@ struct ExperimentOptions {
 };
 
 // The shared options, which a command must accept: --steps-scale --threads --envs --eval-episodes
-// --per-motion --per-task --reward-steps --mpe-candidates --seed.
+// --per-motion --per-task --reward-steps --mpe-candidates --shaping-gamma --seed, and the switch --mpe-ensemble.
 inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   ExperimentOptions o;
   const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
@@ -29,6 +29,8 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   const long steps = a.number<long>("--reward-steps", o.zoo.mpe.train.steps, 1, 10000000);
   o.zoo.mpe.train.steps = o.zoo.liv.steps = o.zoo.lorel.steps = steps;
   o.zoo.mpe.candidates = a.number("--mpe-candidates", o.zoo.mpe.candidates, 1, 64);
+  o.zoo.mpe.ensemble = a.flag("--mpe-ensemble");
+  o.zoo.shaping_gamma = float(a.number("--shaping-gamma", double(o.zoo.shaping_gamma), 0.5, 1.0));
   const auto seed = a.number<std::uint64_t>("--seed", 0, 0, UINT64_MAX);
   o.zoo.seed = o.zoo.mpe.train.seed = o.zoo.liv.seed = o.zoo.lorel.seed = seed;
   o.zoo.threads = o.experiment.threads;

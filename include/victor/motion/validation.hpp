@@ -43,35 +43,41 @@ namespace detail {
 struct PairCount {
   std::uint64_t agree2 = 0, pairs = 0;
 };
-inline PairCount count_ordered_pairs(std::span<const ProgressReading> r, std::vector<std::size_t>& order,
-                                     std::vector<double>& ranks, std::vector<std::uint64_t>& tree) {
-  order.resize(r.size());
-  for (std::size_t i = 0; i < r.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return r[a].to_go > r[b].to_go; });
-  ranks.clear();
-  for (const auto& x : r) ranks.push_back(x.score);
-  std::sort(ranks.begin(), ranks.end());
-  ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
-  tree.assign(ranks.size() + 1, 0);
-  auto rank = [&](double score) { return std::size_t(std::lower_bound(ranks.begin(), ranks.end(), score) - ranks.begin()); };
+struct PairScratch {  // reused across calls, so scoring many videos allocates once
+  std::vector<std::size_t> order, rank;
+  std::vector<double> scores;
+  std::vector<std::uint64_t> tree;
+};
+inline PairCount count_ordered_pairs(std::span<const ProgressReading> r, PairScratch& s) {
+  s.order.resize(r.size());
+  for (std::size_t i = 0; i < r.size(); ++i) s.order[i] = i;
+  std::sort(s.order.begin(), s.order.end(), [&](std::size_t a, std::size_t b) { return r[a].to_go > r[b].to_go; });
+  s.scores.clear();
+  for (const auto& x : r) s.scores.push_back(x.score);
+  std::sort(s.scores.begin(), s.scores.end());
+  s.scores.erase(std::unique(s.scores.begin(), s.scores.end()), s.scores.end());
+  s.rank.resize(r.size());  // each reading's score rank among the distinct scores
+  for (std::size_t i = 0; i < r.size(); ++i)
+    s.rank[i] = std::size_t(std::lower_bound(s.scores.begin(), s.scores.end(), r[i].score) - s.scores.begin());
+  s.tree.assign(s.scores.size() + 1, 0);
   auto below = [&](std::size_t k) {  // inserted readings of rank < k
     std::uint64_t n = 0;
-    for (; k > 0; k -= k & (~k + 1)) n += tree[k];
+    for (; k > 0; k -= k & (~k + 1)) n += s.tree[k];
     return n;
   };
   PairCount c;
   std::uint64_t inserted = 0;
-  for (std::size_t g = 0; g < order.size();) {
+  for (std::size_t g = 0; g < s.order.size();) {
     std::size_t end = g;
-    while (end < order.size() && r[order[end]].to_go == r[order[g]].to_go) ++end;
+    while (end < s.order.size() && r[s.order[end]].to_go == r[s.order[g]].to_go) ++end;
     for (std::size_t i = g; i < end; ++i) {  // every inserted reading has more steps to go than this one
-      const std::size_t k = rank(r[order[i]].score);
+      const std::size_t k = s.rank[s.order[i]];
       const std::uint64_t lower = below(k), not_higher = below(k + 1);
       c.agree2 += 2 * lower + (not_higher - lower);
       c.pairs += inserted;
     }
     for (std::size_t i = g; i < end; ++i, ++inserted)
-      for (std::size_t k = rank(r[order[i]].score) + 1; k < tree.size(); k += k & (~k + 1)) ++tree[k];
+      for (std::size_t k = s.rank[s.order[i]] + 1; k < s.tree.size(); k += k & (~k + 1)) ++s.tree[k];
     g = end;
   }
   return c;
@@ -89,15 +95,13 @@ inline double cross_video_concordance(std::span<const ProgressReading> r) {
                         std::to_string(r[i].video) + ", " + std::to_string(r[i].to_go) + " steps to go) scores NaN");
   std::vector<ProgressReading> by_video(r.begin(), r.end());
   std::stable_sort(by_video.begin(), by_video.end(), [](const auto& a, const auto& b) { return a.video < b.video; });
-  std::vector<std::size_t> order;
-  std::vector<double> ranks;
-  std::vector<std::uint64_t> tree;
-  detail::PairCount all = detail::count_ordered_pairs(by_video, order, ranks, tree);
+  detail::PairScratch scratch;
+  detail::PairCount all = detail::count_ordered_pairs(by_video, scratch);
   const std::span<const ProgressReading> sorted(by_video);
   for (std::size_t v = 0; v < sorted.size();) {
     std::size_t end = v;
     while (end < sorted.size() && sorted[end].video == sorted[v].video) ++end;
-    const detail::PairCount within = detail::count_ordered_pairs(sorted.subspan(v, end - v), order, ranks, tree);
+    const detail::PairCount within = detail::count_ordered_pairs(sorted.subspan(v, end - v), scratch);
     all.agree2 -= within.agree2;
     all.pairs -= within.pairs;
     v = end;
@@ -123,8 +127,9 @@ ProgressConcordance progress_concordance(const Model& model, const Matrix& text,
     const TrainingVideo& video = videos[v];
     if (video.motion == arbitrary_motion) continue;
     if (video.motion < 0 || video.motion >= motions)
-      throw shape_error("progress_concordance: video " + std::to_string(v) + " has motion " + std::to_string(video.motion) +
-                        ", not a row of the text table (0.." + std::to_string(motions - 1) + ")");
+      throw shape_error("progress_concordance: video " + std::to_string(v) + " has motion " +
+                        std::to_string(video.motion) + ", not a row of the text table (0.." +
+                        std::to_string(motions - 1) + ")");
     const std::size_t n = video.frames.size();
     context_frames(video.frames, model.context_lag(), context);
     model.forward(video.frames, context, f, m, p, tape);
