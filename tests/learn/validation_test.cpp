@@ -1,6 +1,7 @@
 // Choosing among MPEs by cross-video progress concordance (victor/motion/validation.hpp): the pair count on
 // hand-made readings, the scoring of each motion's frames against its own text row with the trainer's context
-// frames (through a scripted model), its errors, and a trained MPE scoring far above an untrained one.
+// frames (through a scripted model), its errors, and a trained MPE scoring far above an untrained one. And
+// choosing lambda_m from a model's progress range (victor/motion/lambda_m.hpp) on the same scripted model.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -10,6 +11,8 @@
 #include "synthetic_videos.hpp"
 #include "victor/encoders/hash_text_encoder.hpp"
 #include "victor/encoders/pixel_encoder.hpp"
+#include "victor/motion/lambda_m.hpp"
+#include "victor/motion/progress.hpp"
 #include "victor/motion/mpe_model.hpp"
 #include "victor/motion/text_table.hpp"
 #include "victor/motion/trainer.hpp"
@@ -169,4 +172,46 @@ TEST_CASE("a trained MPE's progress concordance on held-out videos is far above 
   }
   CHECK(trained >= 0.8);
   CHECK(untrained < 0.7);
+}
+
+TEST_CASE("choose_lambda_m: the largest mean distance to the motion's text at its videos' first frames", "[learn][validation]") {
+  // Text rows: motion 0 at 100, motion 1 at 0, motion 2 at 50, l^n at 200; p of a frame is its pixel.
+  Matrix text(4, 1);
+  text << 100, 0, 50, 200;
+  ScriptedVideos s;
+  s.add(0, {10, 40, 90});  // first frames 90 and 60 from row 0: mean 75, the largest
+  s.add(0, {40, 60, 95});
+  s.add(1, {10, 5});       // 10 from row 1
+  s.add(2, {0, 50});       // 50 from row 2
+  s.add(arbitrary_motion, {255, 0});  // skipped: 55 from l^n, 155 from row 0
+  CHECK(choose_lambda_m(ScriptedModel{}, text, s.videos) == 75.0f);
+  // WellPosedProgress then reads 0 at the longest-range motion's mean start, and above 0 at the others'.
+  const WellPosedProgress progress{choose_lambda_m(ScriptedModel{}, text, s.videos)};
+  CHECK(progress(-75) == 0.0f);
+  CHECK(progress(-10) > 0.8f);
+  CHECK(progress(-50) > 0.3f);
+
+  // A model with a motion context sees each first frame as its own context.
+  struct ContextModel : ScriptedModel {
+    void forward(std::span<const ImageView> frames, std::span<const ImageView> context, nn::Mat<float>& f,
+                 nn::Mat<float>& m, nn::Mat<float>& p, tape_type& tape) const {
+      REQUIRE(context.size() == frames.size());
+      for (std::size_t t = 0; t < frames.size(); ++t) REQUIRE(context[t].data == frames[t].data);
+      ScriptedModel{}.forward(frames, {}, f, m, p, tape);
+    }
+  };
+  CHECK(choose_lambda_m(ContextModel{{2}}, text, s.videos) == 75.0f);
+
+  ScriptedVideos at_goal;  // every video starts on its text row: no range to scale by
+  at_goal.add(0, {100, 100});
+  at_goal.add(1, {0, 3});
+  CHECK_THROWS_WITH(choose_lambda_m(ScriptedModel{}, text, at_goal.videos),
+                    Catch::Contains("progress range on 2 first frames is 0") && Catch::Contains("> 0"));
+  ScriptedVideos none;
+  none.add(arbitrary_motion, {1, 2});
+  CHECK_THROWS_WITH(choose_lambda_m(ScriptedModel{}, text, none.videos), Catch::Contains("no motion video"));
+  s.add(3, {1, 2});  // row 3 is l^n, not a motion
+  CHECK_THROWS_WITH(choose_lambda_m(ScriptedModel{}, text, s.videos),
+                    Catch::Contains("video 5 has motion 3") && Catch::Contains("0..2"));
+  CHECK_THROWS_WITH(choose_lambda_m(ScriptedModel{}, Matrix(1, 1), s.videos), Catch::Contains("got 1 rows"));
 }

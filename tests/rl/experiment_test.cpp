@@ -20,6 +20,7 @@
 #include "experiment.hpp"
 #include "report.hpp"
 #include "task_env.hpp"
+#include "toy_world/cli/experiment_options.hpp"
 
 namespace fs = std::filesystem;
 namespace rl = victor::rl;
@@ -112,6 +113,25 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command("experiment --tasks all --rewards victor --seeds 1 --mpe-candidates 0 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --shaping-gamma 0.3 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --mpe-ensemble 1 --out /tmp/victor_rl_x") == 2);
+}
+
+// experiment and demo parse the shared options from one list (shared_options), which the usage documents whole.
+TEST_CASE("experiment and demo accept and check every shared option", "[experiment]") {
+  for (auto name : rl::shared_option_names) {
+    INFO(name);
+    CHECK(rl::shared_options_usage.find(std::string("[") + std::string(name) + " ") != std::string_view::npos);
+    for (std::string command : {"experiment --tasks all --rewards stage --seeds 1 --out /tmp/victor_rl_x", "demo"})
+      CHECK(run_command(command + " " + std::string(name) + " not-a-number") == 2);
+  }
+  for (auto name : rl::shared_switch_names) CHECK(rl::shared_options_usage.find(name) != std::string_view::npos);
+  CHECK(run_command("demo --mpe-ensemble 1") == 2);
+  CHECK(run_command("demo --tasks all") == 2);  // experiment's own option
+  const rl::ExperimentOptions o = rl::experiment_options(
+      rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5"}, {"--out"}));
+  CHECK(o.zoo.shaping_gamma == Approx(0.9f));
+  CHECK(o.zoo.mpe.ensemble);
+  CHECK(o.zoo.seed == 5);
+  CHECK(o.zoo.mpe.train.seed == 5);
 }
 
 // MpeSettings::candidates: every candidate is scored on the held-out motion videos and `victor` keeps the best.

@@ -105,6 +105,9 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   CHECK(j["split"] == "validation");
   for (const auto& m : j["state_hold_margins"]) CHECK(double(m) == 6.0);  // --hold-margin overrides the tuned ones
   CHECK(int(j["context_lag"]) > 0);  // the toy world's default heads see a motion context
+  // train-reward chooses lambda_m from its model's progress range (choose_lambda_m), not Table 14's 36.
+  CHECK(double(j["lambda_m"]) > 0);
+  CHECK(double(j["lambda_m"]) != Approx(36.0));
 
   // The paper's single-frame heads train and evaluate too, here with the to-go progress anchor.
   const fs::path single = scratch("learn-single.safetensors"), single_report = scratch("learn-single.json");

@@ -1,5 +1,5 @@
-// The toy world's learned reward checkpoint (train-reward's output): its per-object hold margins round-trip
-// and bad ones are refused by name.
+// The toy world's learned reward checkpoint (train-reward's output): its per-object hold margins and its lambda_m
+// round-trip and bad ones are refused by name.
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
@@ -45,6 +45,25 @@ TEST_CASE("a learned reward checkpoint keeps its hold margins and refuses bad on
     model.hold_margins = bad;
     model.save(path);
     CHECK_THROWS_WITH(tw::LearnedReward::load(path, *schema), Catch::Contains("state_hold_margins") && Catch::Contains(path.string()));
+  }
+  std::filesystem::remove(path);
+}
+
+TEST_CASE("a learned reward checkpoint keeps its lambda_m and refuses a bad one", "[toyworld][learned]") {
+  const auto schema = schemas::paper_sim();
+  tw::LearnedReward model = untrained(*schema);
+  const auto path = scratch("lambda.safetensors");
+  model.lambda_m = 12.5f;
+  model.save(path);
+  const tw::LearnedReward back = tw::LearnedReward::load(path, *schema);
+  CHECK(back.lambda_m == 12.5f);
+  CHECK(back.reward_model().evaluator().progress().lambda_m == 12.5f);
+  for (float bad : {0.0f, -3.0f, float(NAN), float(INFINITY)}) {  // NaN and inf are written as JSON null
+    INFO(bad);
+    model.lambda_m = bad;
+    model.save(path);
+    CHECK_THROWS_WITH(tw::LearnedReward::load(path, *schema),
+                      Catch::Contains("'lambda_m'") && Catch::Contains("finite number > 0") && Catch::Contains(path.string()));
   }
   std::filesystem::remove(path);
 }

@@ -17,6 +17,7 @@
 #include "victor/knowledge/decomposer.hpp"
 #include "victor/knowledge/schema_json.hpp"
 #include "victor/motion/evaluator.hpp"
+#include "victor/motion/lambda_m.hpp"
 #include "victor/motion/mpe_model.hpp"
 #include "victor/motion/text_table.hpp"
 #include "victor/motion/trainer.hpp"
@@ -59,36 +60,13 @@ struct MpeSettings {
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
 
-// A trained MPE and the range of its progress distances. The paper picks lambda_m as "the biggest
-// range of the progress (embedding distance from language to motion)" (Appendix D): here the largest,
-// over motions, of the mean distance ||p - l^motion|| at the first frame of its training videos, so
-// that the well-posed progress runs from about 0 at the start of the longest-range motion to 1 at
-// the end of any motion, whatever the scale of the text embeddings.
+// A trained MPE and its lambda_m (choose_lambda_m on its training videos).
 struct TrainedMpe {
   VictorMpe model;
-  float progress_range = 36;
+  float lambda_m = 36;
   std::uint64_t seed = 0;    // MpeTrainConfig::seed
   double concordance = -1;   // progress_concordance on the validation videos; -1 when not measured
 };
-
-inline float progress_range(const VictorMpe& mpe, const Matrix& text, const VideoSet& videos) {
-  std::vector<ImageView> first;
-  std::vector<MotionId> label;
-  for (const auto& v : videos.videos) first.push_back(v.frames.front()), label.push_back(v.motion);
-  nn::Mat<float> f, m, p;
-  VictorMpe::tape_type tape;
-  mpe.forward(first, mpe.context_lag() ? std::span<const ImageView>(first) : std::span<const ImageView>(), f, m, p, tape);
-  std::vector<double> sum(std::size_t(text.rows()), 0.0), count(std::size_t(text.rows()), 0.0);
-  for (Eigen::Index i = 0; i < p.rows(); ++i) {
-    const auto mo = std::size_t(label[std::size_t(i)]);
-    sum[mo] += (p.row(i) - text.row(Eigen::Index(mo))).norm();
-    count[mo] += 1;
-  }
-  double range = 0;
-  for (std::size_t mo = 0; mo < sum.size(); ++mo)
-    if (count[mo] > 0) range = std::max(range, sum[mo] / count[mo]);
-  return range > 0 ? float(range) : 36.f;
-}
 
 // The toy task's knowledge from the offline decomposer over the paper-sim schema (§4.1).
 inline TaskKnowledge toy_task_knowledge(int task) {
@@ -104,8 +82,8 @@ inline TrainedMpe train_mpe(const MpeSettings& s, const Matrix& text, const Vide
   VictorMpe model(ConvEncoder<float>(s.encoder, rng), std::size_t(text.cols()), s.heads, rng);
   MpeTrainer<VictorMpe> trainer(model, text, s.train, std::move(rivals));
   trainer.train(videos.videos, arbitrary.videos, nn::ProgressBar(s.train.steps, "mpe", s.progress_bar && ::isatty(STDERR_FILENO)));
-  const float range = progress_range(model, text, videos);
-  return {std::move(model), range, s.train.seed};
+  const float lambda_m = choose_lambda_m(model, text, std::span<const TrainingVideo>(videos.videos));
+  return {std::move(model), lambda_m, s.train.seed};
 }
 
 // The training seed of candidate k of MpeSettings::candidates: train.seed for the first, independent streams after.
@@ -137,7 +115,7 @@ inline Matrix task_text_table(const HashTextEncoder& text) {
 template <class Potential>
 std::shared_ptr<RewardFunction> victor_reward(const TrainedMpe& mpe, const MpeSettings& s, int task, float gamma) {
   using Model = RewardModel<GroundTruthStates, ExactMatch, VictorEvaluator, Potential>;
-  VictorEvaluator evaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, WellPosedProgress{mpe.progress_range},
+  VictorEvaluator evaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, WellPosedProgress{mpe.lambda_m},
                             s.lambda_c, s.selection);
   return std::make_shared<ModelReward<Model>>(
       Model(GroundTruthStates{}, ExactMatch{}, std::move(evaluator), Potential{}, gamma), toy_task_knowledge(task),
@@ -173,7 +151,7 @@ inline std::shared_ptr<RewardFunction> oracle_reward(int task, float gamma) {
 class TaskMpeReward final : public ShapedPotential {
  public:
   TaskMpeReward(const TrainedMpe& mpe, const HashTextEncoder& text, int task)
-      : mpe_(mpe.model), progress_{mpe.progress_range} {
+      : mpe_(mpe.model), progress_{mpe.lambda_m} {
     const std::vector<std::string> instruction{std::string(tw::task_names[std::size_t(task)])};
     Matrix e;
     text.encode(instruction, e);

@@ -3,7 +3,6 @@
 
 #include <charconv>
 #include <cstdint>
-#include <initializer_list>
 #include <map>
 #include <optional>
 #include <set>
@@ -22,9 +21,10 @@ class usage_error : public std::runtime_error {
 
 class Args {
  public:
-  Args(const std::vector<std::string>& args, std::initializer_list<std::string_view> options,
-       std::initializer_list<std::string_view> flags = {}) {
-    const std::set<std::string_view> opt(options), flg(flags);
+  // `options` take a value, `flags` do not; any other argument is refused.
+  Args(const std::vector<std::string>& args, const std::vector<std::string_view>& options,
+       const std::vector<std::string_view>& flags = {}) {
+    const std::set<std::string_view> opt(options.begin(), options.end()), flg(flags.begin(), flags.end());
     for (std::size_t i = 0; i < args.size(); ++i) {
       const std::string& a = args[i];
       if (flg.count(a)) {

@@ -21,9 +21,7 @@ using namespace victor;
 
 int run(const std::vector<std::string>& argv) {
   namespace tw = victor::toyworld;
-  const tw::cli::Args a(argv, {"--out", "--steps-scale", "--threads", "--envs", "--eval-episodes", "--per-motion",
-                               "--per-task", "--reward-steps", "--mpe-candidates", "--shaping-gamma", "--seed"},
-                        {"--mpe-ensemble"});
+  const tw::cli::Args a = rl::shared_options(argv, {"--out"});
   const std::filesystem::path out = a.get("--out").value_or("victor-demo");
   const rl::ExperimentOptions options = rl::experiment_options(a);
   Eigen::setNbThreads(1);
@@ -74,10 +72,9 @@ int run(const std::vector<std::string>& argv) {
   return 0;
 }
 
+const std::string usage = "[--out DIR] " + std::string(rl::shared_options_usage);
+
 }  // namespace
 
 VICTOR_TOYWORLD_COMMAND(demo, {"demo", "the main demo: train the reward model, then PPO with victor, sparse and victor-oracle",
-                               "[--out DIR] [--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] "
-                               "[--per-motion N] [--reward-steps N] [--mpe-candidates K [--mpe-ensemble]] "
-                               "[--shaping-gamma G] [--seed S]",
-                               run});
+                               usage, run});

@@ -249,7 +249,8 @@ int run(const std::vector<std::string>& argv) {
       {"state_hold_margins", learned.hold_margins},
       {"context_lag", learned.mpe.context_lag()},
       {"stickiness", learned.selection.stickiness},
-      {"lambda_c", learned.lambda_c}};
+      {"lambda_c", learned.lambda_c},
+      {"lambda_m", learned.lambda_m}};
   std::printf("%s\n", result.dump().c_str());
   return 0;
 }

@@ -30,10 +30,7 @@ std::vector<std::string> split(const std::string& list) {
 
 int run(const std::vector<std::string>& argv) {
   namespace tw = victor::toyworld;
-  const tw::cli::Args a(argv, {"--tasks", "--rewards", "--seeds", "--out", "--steps-scale", "--threads", "--envs",
-                               "--eval-episodes", "--per-motion", "--per-task", "--reward-steps", "--mpe-candidates",
-                               "--shaping-gamma", "--seed"},
-                        {"--mpe-ensemble"});
+  const tw::cli::Args a = rl::shared_options(argv, {"--tasks", "--rewards", "--seeds", "--out"});
   const std::string task_list = a.required("--tasks"), out = a.required("--out");
   const std::vector<std::string> rewards = split(a.required("--rewards"));
   const int seeds = a.number("--seeds", 3, 1, 100);
@@ -67,11 +64,11 @@ int run(const std::vector<std::string>& argv) {
   return 0;
 }
 
+const std::string usage =
+    "--tasks all|\"TASK,TASK,...\" --rewards \"NAME,...\" --seeds K --out DIR " + std::string(rl::shared_options_usage);
+
 }  // namespace
 
 VICTOR_TOYWORLD_COMMAND(experiment,
                         {"experiment", "PPO with the named rewards on the tasks (Tables 1-3, learning and potential curves)",
-                         "--tasks all|\"TASK,TASK,...\" --rewards \"NAME,...\" --seeds K [--steps-scale X] --out DIR "
-                         "[--threads N] [--envs N] [--eval-episodes N] [--per-motion N] [--per-task N] [--reward-steps N] "
-                         "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--seed S]",
-                         run});
+                         usage, run});

@@ -3,7 +3,11 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
+#include <string>
+#include <string_view>
 #include <thread>
+#include <vector>
 
 #include "args.hpp"
 #include "experiment.hpp"
@@ -15,8 +19,22 @@ struct ExperimentOptions {
   ZooSettings zoo;
 };
 
-// The shared options, which a command must accept: --steps-scale --threads --envs --eval-episodes
-// --per-motion --per-task --reward-steps --mpe-candidates --shaping-gamma --seed, and the switch --mpe-ensemble.
+// The shared options and switches that experiment_options reads, and their usage. A command parses its own
+// options joined with these (shared_options), so that none can be missing from one command's list.
+inline constexpr std::array<std::string_view, 10> shared_option_names = {
+    "--steps-scale", "--threads",      "--envs",           "--eval-episodes", "--per-motion",
+    "--per-task",    "--reward-steps", "--mpe-candidates", "--shaping-gamma", "--seed"};
+inline constexpr std::array<std::string_view, 1> shared_switch_names = {"--mpe-ensemble"};
+inline constexpr std::string_view shared_options_usage =
+    "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--per-motion N] [--per-task N] "
+    "[--reward-steps N] [--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--seed S]";
+
+// Parses a command line of the command's `own` options and the shared ones.
+inline toyworld::cli::Args shared_options(const std::vector<std::string>& argv, std::vector<std::string_view> own) {
+  own.insert(own.end(), shared_option_names.begin(), shared_option_names.end());
+  return toyworld::cli::Args(argv, own, {shared_switch_names.begin(), shared_switch_names.end()});
+}
+
 inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   ExperimentOptions o;
   const int cores = int(std::max(1u, std::thread::hardware_concurrency()));

@@ -17,6 +17,7 @@
 #include "victor/knowledge/schema_json.hpp"
 #include "victor/motion/checkpoint.hpp"
 #include "victor/motion/evaluator.hpp"
+#include "victor/motion/lambda_m.hpp"
 #include "victor/motion/mpe_model.hpp"
 #include "victor/motion/trainer.hpp"
 #include "victor/reward/reward_model.hpp"
@@ -93,6 +94,18 @@ inline std::vector<float> read_hold_margins(const safetensors::File& f, const st
   return out;
 }
 
+// The lambda_m in a checkpoint's metadata: Table 14's 36 in checkpoints older than choose_lambda_m.
+inline float read_lambda_m(const safetensors::File& f, const std::filesystem::path& path) {
+  const auto it = f.metadata().find("lambda_m");
+  if (it == f.metadata().end()) return WellPosedProgress{}.lambda_m;
+  const auto j = nlohmann::json::parse(it->second, nullptr, false);
+  const float v = j.is_number() ? j.get<float>() : NAN;
+  if (!(v > 0) || !std::isfinite(v))
+    throw format_error("checkpoint '" + path.string() + "': metadata 'lambda_m' holds '" + it->second +
+                       "', expected a finite number > 0");
+  return v;
+}
+
 struct LearnedReward {
   HashTextEncoder text;
   LearnedMpe mpe;
@@ -100,13 +113,14 @@ struct LearnedReward {
   std::vector<float> hold_margins;  // one per object
   FilteredSelection selection = LearnedRewardSettings{}.selection;
   float lambda_c = LearnedRewardSettings{}.lambda_c;
+  float lambda_m = WellPosedProgress{}.lambda_m;  // train-reward sets it with choose_lambda_m
 
   LearnedVictor reward_model() const {
     return LearnedVictor(ClassifierStates<>(states, {}, hold_margins), ExactMatch{},
-                         LearnedEvaluator(mpe, text, {}, {}, {}, lambda_c, selection));
+                         LearnedEvaluator(mpe, text, {}, {}, WellPosedProgress{lambda_m}, lambda_c, selection));
   }
 
-  // One file: "mpe.*" and "state.*" tensors, the architecture and the text encoder in the metadata,
+  // One file: "mpe.*" and "state.*" tensors, the architecture, text encoder and lambda_m in the metadata,
   // and optionally the MPE trainer's state for resuming.
   template <class Trainer = MpeTrainer<LearnedMpe>>
   void save(const std::filesystem::path& path, const Trainer* trainer = nullptr) {
@@ -114,6 +128,7 @@ struct LearnedReward {
     w.metadata("format", "victor-learned-reward");
     w.metadata("text_encoder", to_json(text).dump());
     w.metadata("state_hold_margins", nlohmann::json(hold_margins).dump());
+    w.metadata("lambda_m", nlohmann::json(lambda_m).dump());
     write_mpe(w, mpe, "mpe.");
     write_state_classifier(w, states, "state.");
     if (trainer) trainer->save_state(w, "mpe.");
@@ -132,7 +147,9 @@ struct LearnedReward {
                          " but a text encoder of width " + std::to_string(text.dim()));
     StateClassifier<float> states = read_state_classifier(f, "state.", schema, text);
     std::vector<float> hold_margins = read_hold_margins(f, path, states.object_count());
-    return {text, std::move(mpe), std::move(states), std::move(hold_margins)};
+    LearnedReward out{text, std::move(mpe), std::move(states), std::move(hold_margins)};
+    out.lambda_m = read_lambda_m(f, path);
+    return out;
   }
 };
 

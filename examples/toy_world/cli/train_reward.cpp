@@ -45,12 +45,14 @@ int run(const std::vector<std::string>& argv) {
                                : LearnedReward{s.text, LearnedMpe(ConvEncoder<float>(s.encoder, rng), s.text.dim(), s.heads, rng),
                                                StateClassifier<float>(*schema, s.text, s.states, rng),
                                                std::vector<float>(schema->objects.size(), s.state_hold_margin)};
-  MpeTrainer<LearnedMpe> trainer(model.mpe, motion_text_table(*schema, model.text), s.mpe, stage_rivals(*schema));
+  const Matrix text = motion_text_table(*schema, model.text);
+  MpeTrainer<LearnedMpe> trainer(model.mpe, text, s.mpe, stage_rivals(*schema));
   if (resume) {
     trainer.load_state(safetensors::open(*resume), "mpe.");
     std::fprintf(stderr, "resuming from step %ld of %ld\n", trainer.step_count(), s.mpe.steps);
   }
   trainer.train(motion, arbitrary, nn::ProgressBar(s.mpe.steps, "mpe"));
+  model.lambda_m = choose_lambda_m(model.mpe, text, std::span<const TrainingVideo>(motion));
   const double mpe_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   std::vector<TrainingVideo> all = motion;
@@ -65,9 +67,9 @@ int run(const std::vector<std::string>& argv) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   model.save(out, &trainer);
   std::printf("{\"out\": \"%s\", \"mpe_steps\": %ld, \"motion_videos\": %zu, \"arbitrary_videos\": %zu, "
-              "\"state_samples\": %zu, \"state_hold_margins\": %s, \"mpe_seconds\": %.1f, \"seconds\": %.1f}\n",
+              "\"state_samples\": %zu, \"state_hold_margins\": %s, \"lambda_m\": %.6g, \"mpe_seconds\": %.1f, \"seconds\": %.1f}\n",
               out.string().c_str(), trainer.step_count(), motion.size(), arbitrary.size(), samples.size(),
-              nlohmann::json(model.hold_margins).dump().c_str(), mpe_seconds, seconds);
+              nlohmann::json(model.hold_margins).dump().c_str(), double(model.lambda_m), mpe_seconds, seconds);
   return 0;
 }
 

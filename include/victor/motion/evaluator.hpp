@@ -61,6 +61,7 @@ class MotionProgressEvaluator {
   const Text& text_encoder() const { return text_; }
   float lambda_c() const { return lambda_c_; }
   const Selection& selection() const { return selection_; }
+  const Progress& progress() const { return progress_; }
 
   task_type prepare(const TaskKnowledge& k) const {
     if (!k.schema) throw schema_error("MotionProgressEvaluator::prepare: the task knowledge has no schema");
