@@ -1,4 +1,4 @@
-// The MPE's analytic gradients (§4.3 losses and the progress anchor, through both heads and the trainable pixel
+// The MPE's analytic gradients (§4.3 losses, the progress anchor and the progress contrast, through both heads and the trainable pixel
 // encoder, with and without a motion context) against central finite differences in double precision.
 #ifdef _OPENMP
 #include <omp.h>
@@ -67,8 +67,9 @@ void check_gradients(Model& model, const S& sim, const MpeLossWeights& w, double
   CHECK(err < 1e-4);
 }
 
-const MpeLossWeights term_weights[] = {{1, 0, 0},          {0, 1, 0}, {0, 0, 1}, {1, 1, 1}, {0.5, 2, 1.5},
-                                       {0, 0, 0, 1, 2.5}, {0.5, 2, 1.5, 0.7, 4}};
+const MpeLossWeights term_weights[] = {{1, 0, 0},         {0, 1, 0},         {0, 0, 1},
+                                       {1, 1, 1},         {0.5, 2, 1.5},     {0, 0, 0, 1, 2.5},
+                                       {0, 0, 0, 0, 1, 1.3}, {0.5, 2, 1.5, 0.7, 4, 0.8}};
 
 }  // namespace
 
@@ -78,7 +79,8 @@ TEST_CASE("each MPE loss and L_total, with and without a motion context: analyti
           "[learn][gradient]") {
   for (int lag : {0, 2})
     for (const auto& w : term_weights) {
-      INFO("context lag " << lag << ", weights " << w.tcn << " " << w.mcn << " " << w.lfcn << " " << w.anchor);
+      INFO("context lag " << lag << ", weights " << w.tcn << " " << w.mcn << " " << w.lfcn << " " << w.anchor << " "
+                          << w.progress_contrast);
       nn::Rng rng(5);
       PixelEncoder<double> enc({.input = 4, .hidden = {7}, .dim = 8, .activation = nn::Activation::tanh}, rng);
       MotionProgressModel<PixelEncoder<double>> model(
@@ -184,6 +186,24 @@ TEST_CASE("a frozen encoder trains the heads only, with exact gradients", "[lear
   model.collect(params);
   CHECK(params.size() == 4);  // one FC layer per head, the paper's architecture
   check_gradients(model, NegativeL2{}, {});
+}
+
+// L_pcn = softplus(S(p_k, l^{≠b}) - S(p_k, l^b)) of each motion video's latest frame k: the value and which rows
+// it reads, against the definition evaluated here.
+TEST_CASE("the progress contrast reads only the latest frame of motion videos, and only when weighted",
+          "[learn][gradient]") {
+  nn::Mat<double> F(6, 3), M(6, 4), P(6, 4), text(3, 4), dF, dM, dP;
+  F.setRandom(); M.setRandom(); P.setRandom(); text.setRandom();
+  const std::vector<TripletLabel> labels{{0, 1, true}, {2, 0, false}};
+  const NegativeL2 sim;
+  const double expected = std::log1p(std::exp(sim(P.row(2), text.row(1)) - sim(P.row(2), text.row(0))));
+  const MpeLossWeights only{.tcn = 0, .mcn = 0, .lfcn = 0, .progress_contrast = 2};
+  const auto L = mpe_losses(sim, F, M, P, text, labels, only, dF, dM, dP);
+  CHECK(L.pcn == Approx(expected).epsilon(1e-12));
+  CHECK(L.total == Approx(2 * expected).epsilon(1e-12));
+  for (Eigen::Index r : {0, 1, 3, 4, 5}) CHECK(dP.row(r).isZero());  // frames i, j and the arbitrary video
+  CHECK_FALSE(dP.row(2).isZero());
+  CHECK(mpe_losses(sim, F, M, P, text, labels, {}, dF, dM, dP).pcn == 0);  // the paper's L_total
 }
 
 TEST_CASE("mpe_losses rejects mismatched batches, text rows and an anchor range that is not positive", "[learn][gradient]") {

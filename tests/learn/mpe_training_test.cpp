@@ -167,6 +167,7 @@ TEST_CASE("dropping a loss term zeroes it and its gradient", "[learn][mpe]") {
   CHECK(l.tcn == 0);
   CHECK(l.lfcn == 0);
   CHECK(l.anchor == 0);  // off unless weighted: the paper's L_total
+  CHECK(l.pcn == 0);
   CHECK(l.mcn > 0);
   CHECK(l.total == l.mcn);
 }
@@ -260,6 +261,24 @@ TEST_CASE("stage_rivals: every other candidate of every stage a motion appears i
   Model a = make_model(3, text.dim()), b = make_model(3, text.dim());
   MpeTrainer uniform(a, table, cfg), rivals(b, table, cfg, {{3}, {3}, {3}, {0}});
   CHECK(uniform.step(train.motion, train.arbitrary).mcn != rivals.step(train.motion, train.arbitrary).mcn);
+}
+
+TEST_CASE("the progress contrast adds L_pcn to the paper's batch and changes nothing else", "[learn][mpe]") {
+  const test::SyntheticVideos train(4, 4, 2);
+  const HashTextEncoder text{.width = 16};
+  const Matrix table = motion_text_table(*test::synthetic_schema(), text);
+  auto paper = small_config(3, 1), contrast = paper;
+  contrast.weights.progress_contrast = 0.5;
+  Model a = make_model(3, text.dim()), b = make_model(3, text.dim());
+  const auto l0 = MpeTrainer(a, table, paper).step(train.motion, train.arbitrary);
+  const auto l1 = MpeTrainer(b, table, contrast).step(train.motion, train.arbitrary);
+  CHECK(l0.pcn == 0);
+  CHECK(l1.pcn > 0);
+  // The same triplets and negatives: L_pcn draws nothing of its own.
+  CHECK(l1.tcn == l0.tcn);
+  CHECK(l1.mcn == l0.mcn);
+  CHECK(l1.lfcn == l0.lfcn);
+  CHECK(l1.total == Approx(l0.total + 0.5 * l1.pcn));
 }
 
 TEST_CASE("the cosine schedule decays the learning rate to final_lr at the last step", "[learn][mpe]") {

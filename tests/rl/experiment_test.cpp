@@ -113,6 +113,7 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command("experiment --tasks all --rewards victor --seeds 1 --mpe-candidates 0 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --shaping-gamma 0.3 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --mpe-ensemble 1 --out /tmp/victor_rl_x") == 2);
+  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --progress-contrast -1 --out /tmp/victor_rl_x") == 2);
 }
 
 // experiment and demo parse the shared options from one list (shared_options), which the usage documents whole.
@@ -127,8 +128,12 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(run_command("demo --mpe-ensemble 1") == 2);
   CHECK(run_command("demo --tasks all") == 2);  // experiment's own option
   const rl::ExperimentOptions o = rl::experiment_options(
-      rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5"}, {"--out"}));
+      rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
+                          "--progress-contrast", "0.25"},
+                         {"--out"}));
   CHECK(o.zoo.shaping_gamma == Approx(0.9f));
+  CHECK(o.zoo.mpe.train.weights.progress_contrast == 0.25);
+  CHECK(rl::experiment_options(rl::shared_options({}, {})).zoo.mpe.train.weights.progress_contrast == 0);  // the paper's
   CHECK(o.zoo.mpe.ensemble);
   CHECK(o.zoo.seed == 5);
   CHECK(o.zoo.mpe.train.seed == 5);

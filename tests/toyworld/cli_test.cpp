@@ -109,16 +109,18 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   CHECK(double(j["lambda_m"]) > 0);
   CHECK(double(j["lambda_m"]) != Approx(36.0));
 
-  // The paper's single-frame heads train and evaluate too, here with the to-go progress anchor.
+  // The paper's single-frame heads train and evaluate too, here with the to-go progress anchor and the progress
+  // contrast.
   const fs::path single = scratch("learn-single.safetensors"), single_report = scratch("learn-single.json");
   REQUIRE(run("train-reward --data " + data.string() + " --out " + single.string() +
-              " --steps 3 --state-steps 3 --context-lag 0 --anchor 1 --anchor-to-go") == 0);
+              " --steps 3 --state-steps 3 --context-lag 0 --anchor 1 --anchor-to-go --progress-contrast 1") == 0);
   REQUIRE(run(eval + single.string(), single_report.string()) == 0);
   std::ifstream single_in(single_report);
   CHECK(nlohmann::json::parse(single_in)["context_lag"] == 0);
   CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --context-lag -1") == 2);
   CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --anchor -1") == 2);
   CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --anchor heavy") == 2);
+  CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --progress-contrast -2") == 2);
   CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --anchor-to-go") == 2);  // no anchor
 
   CHECK(run(eval + model.string() + " --split train --stickiness 0.6") == 0);

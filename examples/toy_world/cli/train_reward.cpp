@@ -14,7 +14,7 @@ namespace {
 
 int run(const std::vector<std::string>& argv) {
   const cli::Args args(argv, {"--data", "--out", "--steps", "--state-steps", "--seed", "--resume", "--lr", "--context-lag",
-                        "--anchor"},
+                        "--anchor", "--progress-contrast"},
                        {"--no-tcn", "--no-mcn", "--no-lfcn", "--anchor-to-go"});
   const std::filesystem::path data_dir = args.required("--data"), out = args.required("--out");
   LearnedRewardSettings s;
@@ -27,6 +27,8 @@ int run(const std::vector<std::string>& argv) {
   if (args.flag("--no-mcn")) s.mpe.weights.mcn = 0;
   if (args.flag("--no-lfcn")) s.mpe.weights.lfcn = 0;
   s.mpe.weights.anchor = args.number<double>("--anchor", s.mpe.weights.anchor, 0, 1000);
+  s.mpe.weights.progress_contrast =
+      args.number<double>("--progress-contrast", s.mpe.weights.progress_contrast, 0, 1000);
   s.mpe.anchor_to_go = args.flag("--anchor-to-go");
   if (s.mpe.anchor_to_go && s.mpe.weights.anchor == 0)
     throw cli::usage_error("--anchor-to-go sets the progress anchor's target; it needs --anchor W with W > 0");
@@ -78,5 +80,5 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(train_reward, {"train-reward", "train the MPE and the object-state classifier on motion videos",
                                        "--data DIR --out MODEL.safetensors [--steps N] [--state-steps N] [--seed S] "
-                                       "[--lr LR] [--context-lag K] [--anchor W] [--anchor-to-go] [--resume MODEL.safetensors] [--no-tcn] [--no-mcn] [--no-lfcn]",
+                                       "[--lr LR] [--context-lag K] [--anchor W] [--anchor-to-go] [--progress-contrast W] [--resume MODEL.safetensors] [--no-tcn] [--no-mcn] [--no-lfcn]",
                                        victor::toyworld::run});

@@ -27,18 +27,12 @@ namespace victor {
 template <class Model, class S = NegativeL2>
 float choose_lambda_m(const Model& model, const Matrix& text, std::span<const TrainingVideo> videos, S sim = {}) {
   using T = typename Model::scalar_type;
-  const int motions = int(text.rows()) - 1;
-  if (motions < 1)
-    throw shape_error("choose_lambda_m: the text table needs a motion row and l^n, got " + std::to_string(text.rows()) +
-                      " rows");
+  const int motions = check_motion_labels(text, videos, "choose_lambda_m");
   std::vector<ImageView> first;
   std::vector<int> label;
   for (std::size_t v = 0; v < videos.size(); ++v) {
     const TrainingVideo& video = videos[v];
     if (video.motion == arbitrary_motion) continue;
-    if (video.motion < 0 || video.motion >= motions)
-      throw shape_error("choose_lambda_m: video " + std::to_string(v) + " has motion " + std::to_string(video.motion) +
-                        ", not a row of the text table (0.." + std::to_string(motions - 1) + ")");
     if (video.frames.empty()) throw shape_error("choose_lambda_m: video " + std::to_string(v) + " has no frames");
     first.push_back(video.frames.front());
     label.push_back(video.motion);

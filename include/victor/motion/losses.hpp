@@ -21,10 +21,19 @@ namespace victor {
 // video's frames, which leaves the distance at a motion's goal free to differ from one scene to the next; the
 // anchor makes the same progress read the same everywhere. 0 keeps the paper's L_total.
 // The rl `victor` reward keeps the paper's L_total: under PPO neither target beat it reliably (issue 5's notes).
+// Also beyond the paper, `progress_contrast` weighs L_pcn, a two-way InfoNCE on the progress embedding of the
+// triplet's latest frame k: S(p_k, l^b) against S(p_k, l^{≠b}), the negative L_mcn draws. L_lfcn orders a
+// video's frames against its own text only, so nothing keeps the goal of one motion from reading as high
+// progress towards another's: on the toy world the box read as nearly reaching the drawer handle (issue 5's
+// field probe). Only frame k, since frame i may be the goal of the motion before b. Negatives drawn outside the
+// stage rivals lost pick on both video sets measured, so it shares L_mcn's. 0 keeps the paper's L_total, as the
+// rl `victor` reward does: at weight 1 PPO's 4-task success sum rose on 4 of 5 video sets (mean 1.77 against
+// 1.52), a change within the spread between sets (issue 5's notes; experiment --progress-contrast).
 struct MpeLossWeights {
   double tcn = 1, mcn = 1, lfcn = 1;
   double anchor = 0;
   double anchor_range = 16;
+  double progress_contrast = 0;
 };
 
 // One sampled video of the batch: rows 3b, 3b+1, 3b+2 of the embeddings are its frames i < j < k.
@@ -39,7 +48,7 @@ struct TripletLabel {
 
 template <class T>
 struct MpeLosses {
-  T tcn = 0, mcn = 0, lfcn = 0, anchor = 0, total = 0;
+  T tcn = 0, mcn = 0, lfcn = 0, anchor = 0, pcn = 0, total = 0;
 };
 
 namespace detail {
@@ -74,7 +83,7 @@ void add_similarity_gradient(const S& sim, const nn::Mat<T>& A, Eigen::Index ra,
 
 }  // namespace detail
 
-// Computes λ1 L_tcn + λ2 L_mcn + λ3 L_lfcn (+ λ4 L_anchor) as the paper's sums (not means) over the batch and
+// Computes λ1 L_tcn + λ2 L_mcn + λ3 L_lfcn (+ λ4 L_anchor + λ5 L_pcn) as the paper's sums (not means) over the batch and
 // writes dL/dF, dL/dM, dL/dP (resized, overwritten). F, M, P: 3·videos rows; text: one row per description.
 template <class S, class T>
 MpeLosses<T> mpe_losses(const S& sim, const nn::Mat<T>& F, const nn::Mat<T>& M, const nn::Mat<T>& P,
@@ -89,7 +98,8 @@ MpeLosses<T> mpe_losses(const S& sim, const nn::Mat<T>& F, const nn::Mat<T>& M, 
   dM.setZero(M.rows(), M.cols());
   dP.setZero(P.rows(), P.cols());
   MpeLosses<T> L;
-  const T l1 = T(w.tcn), l2 = T(w.mcn), l3 = T(w.lfcn), l4 = T(w.anchor), R = T(w.anchor_range);
+  const T l1 = T(w.tcn), l2 = T(w.mcn), l3 = T(w.lfcn), l4 = T(w.anchor), l5 = T(w.progress_contrast),
+          R = T(w.anchor_range);
   if (l4 != T(0) && !(R > T(0)))
     throw shape_error("mpe_losses: anchor_range must be > 0, got " + std::to_string(w.anchor_range));
   for (std::size_t b = 0; b < videos.size(); ++b) {
@@ -141,8 +151,15 @@ MpeLosses<T> mpe_losses(const S& sim, const nn::Mat<T>& F, const nn::Mat<T>& M, 
       for (int x = 0; x < 3; ++x)
         detail::add_similarity_gradient(sim, P, i + x, text, v.positive, dS[x], dP, static_cast<nn::Mat<T>*>(nullptr));
     }
+    // L_pcn: the latest frame's progress embedding nearer l^b than another motion's description.
+    if (v.motion_video && l5 != T(0)) {
+      T da, dc;
+      L.pcn += detail::two_way_nce(sim(P.row(k), text.row(v.positive)), sim(P.row(k), text.row(v.negative)), da, dc);
+      detail::add_similarity_gradient(sim, P, k, text, v.positive, l5 * da, dP, static_cast<nn::Mat<T>*>(nullptr));
+      detail::add_similarity_gradient(sim, P, k, text, v.negative, l5 * dc, dP, static_cast<nn::Mat<T>*>(nullptr));
+    }
   }
-  L.total = l1 * L.tcn + l2 * L.mcn + l3 * L.lfcn + l4 * L.anchor;
+  L.total = l1 * L.tcn + l2 * L.mcn + l3 * L.lfcn + l4 * L.anchor + l5 * L.pcn;
   return L;
 }
 

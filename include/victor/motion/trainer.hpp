@@ -167,6 +167,7 @@ class MpeTrainer {
       const auto l = step(motion, arbitrary);
       std::vector<std::pair<std::string, double>> shown{{"tcn", double(l.tcn)}, {"mcn", double(l.mcn)}, {"lfcn", double(l.lfcn)}};
       if (config_.weights.anchor != 0) shown.emplace_back("anchor", double(l.anchor));
+      if (config_.weights.progress_contrast != 0) shown.emplace_back("pcn", double(l.pcn));
       bar.update(step_count(), shown);
     }
   }

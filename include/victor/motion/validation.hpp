@@ -116,9 +116,7 @@ template <class Model, class S = NegativeL2>
 ProgressConcordance progress_concordance(const Model& model, const Matrix& text, std::span<const TrainingVideo> videos,
                                          S sim = {}) {
   using T = typename Model::scalar_type;
-  const int motions = int(text.rows()) - 1;
-  if (motions < 1) throw shape_error("progress_concordance: the text table needs a motion row and l^n, got " +
-                                     std::to_string(text.rows()) + " rows");
+  const int motions = check_motion_labels(text, videos, "progress_concordance");
   auto readings = std::vector<std::vector<ProgressReading>>(std::size_t(motions));
   std::vector<ImageView> context;
   nn::Mat<T> f, m, p;
@@ -126,10 +124,6 @@ ProgressConcordance progress_concordance(const Model& model, const Matrix& text,
   for (std::size_t v = 0; v < videos.size(); ++v) {
     const TrainingVideo& video = videos[v];
     if (video.motion == arbitrary_motion) continue;
-    if (video.motion < 0 || video.motion >= motions)
-      throw shape_error("progress_concordance: video " + std::to_string(v) + " has motion " +
-                        std::to_string(video.motion) + ", not a row of the text table (0.." +
-                        std::to_string(motions - 1) + ")");
     const std::size_t n = video.frames.size();
     context_frames(video.frames, model.context_lag(), context);
     model.forward(video.frames, context, f, m, p, tape);
