@@ -1,5 +1,6 @@
-// The MPE's analytic gradients (§4.3 losses, the progress anchor and the progress contrast, through both heads and the trainable pixel
-// encoder, with and without a motion context) against central finite differences in double precision.
+// The MPE's analytic gradients (§4.3 losses, the progress anchor and the progress contrast, through both heads and
+// the trainable pixel encoder, with and without a motion context) against central finite differences in double
+// precision.
 #ifdef _OPENMP
 #include <omp.h>
 #endif

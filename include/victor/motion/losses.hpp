@@ -81,10 +81,22 @@ void add_similarity_gradient(const S& sim, const nn::Mat<T>& A, Eigen::Index ra,
   if (gB) gB->row(rb) += w * gb;
 }
 
+// Two-way InfoNCE of embedding row `row` of E against text rows `positive` and `negative` (L_mcn, L_pcn); adds
+// weight · its gradient into dE (the text is frozen) and returns the unweighted loss.
+template <class S, class T>
+T add_text_contrast(const S& sim, const nn::Mat<T>& E, Eigen::Index row, const nn::Mat<T>& text,
+                    Eigen::Index positive, Eigen::Index negative, T weight, nn::Mat<T>& dE) {
+  T da, dc;
+  const T loss = two_way_nce(sim(E.row(row), text.row(positive)), sim(E.row(row), text.row(negative)), da, dc);
+  add_similarity_gradient(sim, E, row, text, positive, weight * da, dE, static_cast<nn::Mat<T>*>(nullptr));
+  add_similarity_gradient(sim, E, row, text, negative, weight * dc, dE, static_cast<nn::Mat<T>*>(nullptr));
+  return loss;
+}
+
 }  // namespace detail
 
-// Computes λ1 L_tcn + λ2 L_mcn + λ3 L_lfcn (+ λ4 L_anchor + λ5 L_pcn) as the paper's sums (not means) over the batch and
-// writes dL/dF, dL/dM, dL/dP (resized, overwritten). F, M, P: 3·videos rows; text: one row per description.
+// Computes λ1 L_tcn + λ2 L_mcn + λ3 L_lfcn (+ λ4 L_anchor + λ5 L_pcn) as the paper's sums (not means) over the
+// batch and writes dL/dF, dL/dM, dL/dP (resized, overwritten). F, M, P: 3·videos rows; text: one row per description.
 template <class S, class T>
 MpeLosses<T> mpe_losses(const S& sim, const nn::Mat<T>& F, const nn::Mat<T>& M, const nn::Mat<T>& P,
                         const nn::Mat<T>& text, std::span<const TripletLabel> videos, const MpeLossWeights& w,
@@ -121,12 +133,8 @@ MpeLosses<T> mpe_losses(const S& sim, const nn::Mat<T>& F, const nn::Mat<T>& M, 
     }
     // L_mcn: each frame's motion embedding against l^b (positive) and l^{≠b} (negative).
     if (l2 != T(0)) {
-      for (Eigen::Index x : {i, j, k}) {
-        T da, dc;
-        L.mcn += detail::two_way_nce(sim(M.row(x), text.row(v.positive)), sim(M.row(x), text.row(v.negative)), da, dc);
-        detail::add_similarity_gradient(sim, M, x, text, v.positive, l2 * da, dM, static_cast<nn::Mat<T>*>(nullptr));
-        detail::add_similarity_gradient(sim, M, x, text, v.negative, l2 * dc, dM, static_cast<nn::Mat<T>*>(nullptr));
-      }
+      for (Eigen::Index x : {i, j, k})
+        L.mcn += detail::add_text_contrast(sim, M, x, text, v.positive, v.negative, l2, dM);
     }
     // The progress terms L_lfcn and L_anchor both read S(p_x, l^b) of the three frames; their gradients share
     // one pass through the similarity.
@@ -152,12 +160,8 @@ MpeLosses<T> mpe_losses(const S& sim, const nn::Mat<T>& F, const nn::Mat<T>& M, 
         detail::add_similarity_gradient(sim, P, i + x, text, v.positive, dS[x], dP, static_cast<nn::Mat<T>*>(nullptr));
     }
     // L_pcn: the latest frame's progress embedding nearer l^b than another motion's description.
-    if (v.motion_video && l5 != T(0)) {
-      T da, dc;
-      L.pcn += detail::two_way_nce(sim(P.row(k), text.row(v.positive)), sim(P.row(k), text.row(v.negative)), da, dc);
-      detail::add_similarity_gradient(sim, P, k, text, v.positive, l5 * da, dP, static_cast<nn::Mat<T>*>(nullptr));
-      detail::add_similarity_gradient(sim, P, k, text, v.negative, l5 * dc, dP, static_cast<nn::Mat<T>*>(nullptr));
-    }
+    if (v.motion_video && l5 != T(0))
+      L.pcn += detail::add_text_contrast(sim, P, k, text, v.positive, v.negative, l5, dP);
   }
   L.total = l1 * L.tcn + l2 * L.mcn + l3 * L.lfcn + l4 * L.anchor + l5 * L.pcn;
   return L;
