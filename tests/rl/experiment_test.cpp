@@ -114,6 +114,7 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --shaping-gamma 0.3 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --mpe-ensemble 1 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --progress-contrast -1 --out /tmp/victor_rl_x") == 2);
+  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --per-task 2 --out /tmp/victor_rl_x") == 2);
 }
 
 // experiment and demo parse the shared options from one list (shared_options), which the usage documents whole.
@@ -126,7 +127,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   }
   for (auto name : rl::shared_switch_names) CHECK(rl::shared_options_usage.find(name) != std::string_view::npos);
   CHECK(run_command("demo --mpe-ensemble 1") == 2);
-  CHECK(run_command("demo --tasks all") == 2);  // experiment's own option
+  CHECK(run_command("demo --tasks all") == 2);     // experiment's own options
+  CHECK(run_command("demo --per-task 5") == 2);     // demo trains no reward on task videos
   const rl::ExperimentOptions o = rl::experiment_options(
       rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
                           "--progress-contrast", "0.25"},

@@ -30,7 +30,7 @@ std::vector<std::string> split(const std::string& list) {
 
 int run(const std::vector<std::string>& argv) {
   namespace tw = victor::toyworld;
-  const tw::cli::Args a = rl::shared_options(argv, {"--tasks", "--rewards", "--seeds", "--out"});
+  const tw::cli::Args a = rl::shared_options(argv, {"--tasks", "--rewards", "--seeds", "--out", "--per-task"});
   const std::string task_list = a.required("--tasks"), out = a.required("--out");
   const std::vector<std::string> rewards = split(a.required("--rewards"));
   const int seeds = a.number("--seeds", 3, 1, 100);
@@ -40,7 +40,8 @@ int run(const std::vector<std::string>& argv) {
   else
     for (const auto& name : split(task_list)) tasks.push_back(tw::task_index(name));  // unknown: exit 1, names them
   if (tasks.empty() || rewards.empty()) throw tw::cli::usage_error("--tasks and --rewards need at least one name");
-  const rl::ExperimentOptions options = rl::experiment_options(a);
+  rl::ExperimentOptions options = rl::experiment_options(a);
+  options.zoo.per_task = a.number("--per-task", options.zoo.per_task, 3, 10000);
   Eigen::setNbThreads(1);  // parallelism is over runs, one per core
 
   const auto start = std::chrono::steady_clock::now();
@@ -65,7 +66,8 @@ int run(const std::vector<std::string>& argv) {
 }
 
 const std::string usage =
-    "--tasks all|\"TASK,TASK,...\" --rewards \"NAME,...\" --seeds K --out DIR " + std::string(rl::shared_options_usage);
+    "--tasks all|\"TASK,TASK,...\" --rewards \"NAME,...\" --seeds K --out DIR [--per-task N] " +
+    std::string(rl::shared_options_usage);
 
 }  // namespace
 

@@ -20,14 +20,15 @@ struct ExperimentOptions {
 };
 
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
-// options joined with these (shared_options), so that none can be missing from one command's list.
-inline constexpr std::array<std::string_view, 11> shared_option_names = {
-    "--steps-scale",    "--threads",       "--envs",          "--eval-episodes", "--per-motion", "--per-task",
-    "--reward-steps",   "--mpe-candidates", "--shaping-gamma", "--progress-contrast", "--seed"};
+// options joined with these (shared_options), so that none can be missing from one command's list. The number of
+// task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
+inline constexpr std::array<std::string_view, 10> shared_option_names = {
+    "--steps-scale",  "--threads",       "--envs",          "--eval-episodes",     "--per-motion",
+    "--reward-steps", "--mpe-candidates", "--shaping-gamma", "--progress-contrast", "--seed"};
 inline constexpr std::array<std::string_view, 1> shared_switch_names = {"--mpe-ensemble"};
 inline constexpr std::string_view shared_options_usage =
-    "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--per-motion N] [--per-task N] "
-    "[--reward-steps N] [--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] [--seed S]";
+    "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--per-motion N] [--reward-steps N] "
+    "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] [--seed S]";
 
 // Parses a command line of the command's `own` options and the shared ones.
 inline toyworld::cli::Args shared_options(const std::vector<std::string>& argv, std::vector<std::string_view> own) {
@@ -43,7 +44,6 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   o.experiment.envs = std::size_t(a.number("--envs", 16, 1, 1024));
   o.experiment.eval_episodes = a.number("--eval-episodes", 100, 1, 100000);
   o.zoo.per_motion = a.number("--per-motion", o.zoo.per_motion, 3, 10000);
-  o.zoo.per_task = a.number("--per-task", o.zoo.per_task, 3, 10000);
   const long steps = a.number<long>("--reward-steps", o.zoo.mpe.train.steps, 1, 10000000);
   o.zoo.mpe.train.steps = o.zoo.liv.steps = o.zoo.lorel.steps = steps;
   o.zoo.mpe.candidates = a.number("--mpe-candidates", o.zoo.mpe.candidates, 1, 64);
