@@ -10,6 +10,7 @@
 #include "victor/encoders/hash_text_encoder.hpp"
 #include "victor/encoders/pixel_encoder.hpp"
 #include "victor/motion/evaluator.hpp"
+#include "victor/motion/lambda_m.hpp"
 #include "victor/motion/mpe_model.hpp"
 #include "victor/motion/text_table.hpp"
 #include "victor/motion/trainer.hpp"
@@ -117,6 +118,56 @@ TEST_CASE("the learned MPE drives a RewardModel: motions of the stage and a risi
   auto e2 = paper.begin(k);
   const StepInfo p = paper.step(e2, obs[0]);
   CHECK(p.progress <= 0.0f);
+
+  // Each motion read on its own range (CalibratedProgress, given the schema's MotionId of motion*): 0 about
+  // where the motion's videos begin and 1 about where they end.
+  using Calibrated = MotionProgressEvaluator<Model, HashTextEncoder, NegativeL2, WellPosedConfidence, CalibratedProgress>;
+  const CalibratedProgress rule(measure_progress_range(model, table, train.motion));
+  const RewardModel<GroundTruthStates, ExactMatch, Calibrated> calibrated(
+      GroundTruthStates{}, ExactMatch{}, Calibrated(model, text, {}, {}, rule));
+  for (MotionId m : {0, 2}) {
+    const TrainingVideo& v = held_out.motion[std::size_t(m)];
+    auto e3 = calibrated.begin(k);
+    const StepInfo first = calibrated.step(e3, {v.frames.front(), &env, nullptr, nullptr, false});
+    for (std::size_t t = 1; t + 1 < v.frames.size(); ++t) calibrated.step(e3, {v.frames[t], &env, nullptr, nullptr, false});
+    const StepInfo last = calibrated.step(e3, {v.frames.back(), &env, nullptr, nullptr, false});
+    CHECK(first.progress < 0.3f);
+    CHECK(last.progress > 0.7f);
+  }
+}
+
+TEST_CASE("a motion-aware progress rule gets the schema's MotionId of motion*, not its place in the stage",
+          "[learn][reward]") {
+  const auto schema = test::synthetic_schema();
+  const HashTextEncoder text{.width = 16};
+  nn::Rng rng(5);
+  const Model model(PixelEncoder<float>({.input = 16, .hidden = {8}, .dim = 8}, rng), text.dim(), {.hidden = {}}, rng);
+  struct Spy {
+    std::vector<MotionId>* seen;
+    float operator()(float, MotionId b) const { return seen->push_back(b), 0.25f; }
+  };
+  static_assert(MotionAwareProgress<Spy> && MotionAwareProgress<CalibratedProgress>);
+  static_assert(!MotionAwareProgress<WellPosedProgress>);
+  std::vector<MotionId> seen;
+  using SpyEvaluator = MotionProgressEvaluator<Model, HashTextEncoder, NegativeL2, WellPosedConfidence, Spy>;
+  const SpyEvaluator evaluator(model, text, {}, {}, Spy{&seen}, -1e9f);  // accepts every frame
+  ObjectStates env(2);
+  TaskKnowledge k = right_then_down(env);
+  k.stages[0].motions = {2, 0};  // no candidate's place in the stage is its MotionId
+  const auto task = evaluator.prepare(k);
+  auto ws = evaluator.make_workspace(task, 1);
+  const test::SyntheticVideos videos(3, 1, 0);
+  std::vector<Observation> obs;
+  std::vector<StageIndex> stages;
+  for (const auto& v : videos.motion)
+    for (const auto& frame : v.frames) obs.push_back({frame, &env, nullptr, nullptr, false}), stages.push_back(0);
+  std::vector<MotionEstimate> out(obs.size());
+  evaluator.evaluate(task, obs, stages, out, ws);
+  REQUIRE(seen.size() == obs.size());
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    CHECK(seen[i] == k.stages[0].motions[std::size_t(out[i].motion)]);
+    CHECK(out[i].progress == 0.25f);
+  }
 }
 
 TEST_CASE("with a motion context the evaluator gives each environment the embedding of its frame lag steps back",

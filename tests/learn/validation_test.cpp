@@ -196,7 +196,8 @@ TEST_CASE("choose_lambda_m: the largest mean distance to the motion's text at it
     void forward(std::span<const ImageView> frames, std::span<const ImageView> context, nn::Mat<float>& f,
                  nn::Mat<float>& m, nn::Mat<float>& p, tape_type& tape) const {
       REQUIRE(context.size() == frames.size());
-      for (std::size_t t = 0; t < frames.size(); ++t) REQUIRE(context[t].data == frames[t].data);
+      if (frames.front().data[0] == 10)  // the first frames' call (the last frames' begins with 90)
+        for (std::size_t t = 0; t < frames.size(); ++t) REQUIRE(context[t].data == frames[t].data);
       ScriptedModel{}.forward(frames, {}, f, m, p, tape);
     }
   };
@@ -214,4 +215,78 @@ TEST_CASE("choose_lambda_m: the largest mean distance to the motion's text at it
   CHECK_THROWS_WITH(choose_lambda_m(ScriptedModel{}, text, s.videos),
                     Catch::Contains("video 5 has motion 3") && Catch::Contains("0..2"));
   CHECK_THROWS_WITH(choose_lambda_m(ScriptedModel{}, Matrix(1, 1), s.videos), Catch::Contains("got 1 rows"));
+}
+
+TEST_CASE("measure_progress_range: each motion's mean distance at its videos' first and last frames", "[learn][validation]") {
+  Matrix text(4, 1);
+  text << 100, 0, 50, 200;
+  ScriptedVideos s;
+  s.add(0, {10, 40, 90});  // from row 0: starts 90 and 60, ends 10 and 5
+  s.add(0, {40, 60, 95});
+  s.add(1, {10, 5});       // from row 1: starts 10, ends 5
+  s.add(arbitrary_motion, {255, 0});
+  const ProgressRange r = measure_progress_range(ScriptedModel{}, text, s.videos);
+  CHECK(r.start[0] == 75.0);
+  CHECK(r.end[0] == 7.5);
+  CHECK(r.start[1] == 10.0);
+  CHECK(r.end[1] == 5.0);
+  CHECK(r.videos == std::vector<int>{2, 1, 0});
+  CHECK(std::isnan(r.start[2]));  // motion 2 has no video
+  CHECK(choose_lambda_m(r) == 75.0f);
+
+  // The last frame's context is the trainer's, the frame `lag` steps back in its video.
+  struct LastContext : ScriptedModel {
+    void forward(std::span<const ImageView> frames, std::span<const ImageView> context, nn::Mat<float>& f,
+                 nn::Mat<float>& m, nn::Mat<float>& p, tape_type& tape) const {
+      REQUIRE(context.size() == 3);
+      if (frames[0].data[0] == 90) {  // last frames 90, 95, 5 with contexts 10, 40, 10 (a two-frame video's first)
+        CHECK(context[0].data[0] == 10);
+        CHECK(context[1].data[0] == 40);
+        CHECK(context[2].data[0] == 10);
+      }
+      ScriptedModel{}.forward(frames, {}, f, m, p, tape);
+    }
+  };
+  CHECK(measure_progress_range(LastContext{{2}}, text, s.videos).end[0] == 7.5);
+
+  ScriptedVideos empty = s;
+  empty.videos.push_back({});
+  empty.videos.back().motion = 1;
+  CHECK_THROWS_WITH(measure_progress_range(ScriptedModel{}, text, empty.videos),
+                    Catch::Contains("video 4 has no frames"));
+}
+
+TEST_CASE("CalibratedProgress reads each motion from 0 at its mean start to at_end at its mean end", "[learn][validation]") {
+  const ProgressRange r{{24, 18}, {14, 13}, {30, 30}};
+  const CalibratedProgress progress(r);
+  CHECK(progress.motions() == 2);
+  CHECK(progress(-24, 0) == 0.0f);
+  CHECK(progress(-19, 0) == Approx(0.5f));
+  CHECK(progress(-14, 0) == 1.0f);
+  CHECK(progress(-30, 0) == 0.0f);  // clamped on both sides
+  CHECK(progress(-2, 0) == 1.0f);
+  CHECK(progress(-15.5f, 1) == Approx(0.5f));  // motion 1 spans 18 to 13
+  // Reading at_end at the mean end, progress keeps rising nearer than it, to 1 at distance 0.
+  const CalibratedProgress short_of_end(r, 0.8f);
+  CHECK(short_of_end.at_end() == 0.8f);
+  CHECK(short_of_end(-24, 0) == 0.0f);
+  CHECK(short_of_end(-19, 0) == Approx(0.4f));
+  CHECK(short_of_end(-14, 0) == Approx(0.8f));
+  CHECK(short_of_end(-7, 0) == Approx(0.9f));
+  CHECK(short_of_end(0, 0) == 1.0f);
+  CHECK(short_of_end(-30, 0) == 0.0f);
+  for (float bad : {0.0f, 1.5f, std::nanf("")})
+    CHECK_THROWS_WITH(CalibratedProgress(r, bad), Catch::Contains("at_end is") && Catch::Contains("(0, 1]"));
+  CHECK_THROWS_WITH(progress(-1, 2), Catch::Contains("motion 2 is outside the 2 calibrated motions"));
+  CHECK_THROWS_WITH(progress(-1, -1), Catch::Contains("motion -1"));
+
+  CHECK_THROWS_WITH(CalibratedProgress(ProgressRange{{24, 18}, {14, 13}, {30, 0}}),
+                    Catch::Contains("motion 1 has no video"));
+  CHECK_THROWS_WITH(CalibratedProgress(ProgressRange{{24, 12}, {14, 13}, {30, 30}}),
+                    Catch::Contains("motion 1 starts at distance 12") && Catch::Contains("start above the end"));
+  CHECK_THROWS_WITH(CalibratedProgress(ProgressRange{{24, 18}, {14, -1}, {30, 30}}), Catch::Contains("distances >= 0"));
+  CHECK_THROWS_WITH(CalibratedProgress(ProgressRange{{std::nan(""), 18}, {14, 13}, {30, 30}}),
+                    Catch::Contains("motion 0") && Catch::Contains("finite"));
+  CHECK_THROWS_WITH(CalibratedProgress(ProgressRange{{24, 18}, {14}, {30, 30}}),
+                    Catch::Contains("2 starts, 1 ends and 2 video counts"));
 }

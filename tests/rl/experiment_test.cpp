@@ -115,6 +115,7 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --mpe-ensemble 1 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --progress-contrast -1 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --per-task 2 --out /tmp/victor_rl_x") == 2);
+  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --calibrated-progress 1.5 --out /tmp/victor_rl_x") == 2);
 }
 
 // experiment and demo parse the shared options from one list (shared_options), which the usage documents whole.
@@ -127,15 +128,18 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   }
   for (auto name : rl::shared_switch_names) CHECK(rl::shared_options_usage.find(name) != std::string_view::npos);
   CHECK(run_command("demo --mpe-ensemble 1") == 2);
-  CHECK(run_command("demo --tasks all") == 2);     // experiment's own options
-  CHECK(run_command("demo --per-task 5") == 2);     // demo trains no reward on task videos
+  CHECK(run_command("demo --tasks all") == 2);  // experiment's own options
+  CHECK(run_command("demo --per-task 5") == 2);  // demo trains no reward on task videos
   const rl::ExperimentOptions o = rl::experiment_options(
       rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
-                          "--progress-contrast", "0.25"},
+                          "--progress-contrast", "0.25", "--calibrated-progress", "0.8"},
                          {"--out"}));
   CHECK(o.zoo.shaping_gamma == Approx(0.9f));
   CHECK(o.zoo.mpe.train.weights.progress_contrast == 0.25);
-  CHECK(rl::experiment_options(rl::shared_options({}, {})).zoo.mpe.train.weights.progress_contrast == 0);  // the paper's
+  CHECK(o.zoo.mpe.calibrated_progress == 0.8f);
+  const rl::ExperimentOptions paper = rl::experiment_options(rl::shared_options({}, {}));
+  CHECK(paper.zoo.mpe.train.weights.progress_contrast == 0);  // the paper's L_total
+  CHECK(paper.zoo.mpe.calibrated_progress == 0);              // and WellPosedProgress{lambda_m}
   CHECK(o.zoo.mpe.ensemble);
   CHECK(o.zoo.seed == 5);
   CHECK(o.zoo.mpe.train.seed == 5);
@@ -204,6 +208,38 @@ TEST_CASE("the zoo's ensemble averages the potentials of its MPE candidates", "[
     apart = std::max(apart, std::abs(alone[0][t] - alone[1][t]));
   }
   CHECK(apart > 1e-3);  // two different models, so their mean is neither one
+}
+
+// MpeSettings::calibrated_progress: the same MPE, with each motion's progress read on its own training range
+// (CalibratedProgress) instead of WellPosedProgress{lambda_m}; stage and motion are read alike, so the potentials
+// (lambda_m = 36 per motion, Hierarchical) differ by less than one motion.
+TEST_CASE("victor reads progress on each motion's range when calibrated", "[experiment]") {
+  rl::ZooSettings s = tiny_zoo();
+  const auto schema = victor::schemas::paper_sim();
+  const rl::VideoSet motions = rl::motion_videos(*schema, s.per_motion, s.frame, 1);
+  const rl::VideoSet arbitrary = rl::arbitrary_videos(*schema, s.arbitrary, s.arbitrary_length, s.frame, 2);
+  rl::TrainedMpe mpe = rl::train_mpe(s.mpe, victor::motion_text_table(*schema, s.mpe.text), motions, arbitrary);
+  const auto all_motions = schema->motions.size();
+  REQUIRE(mpe.range.videos == std::vector<int>(all_motions, s.per_motion));  // measured on every training video
+  // 5 steps do not separate every motion's start from its end: a range a trained MPE would have.
+  mpe.range.start.assign(all_motions, double(mpe.lambda_m));
+  mpe.range.end.assign(all_motions, double(mpe.lambda_m) / 2);
+  const int task = tw::task_index("reach the blue block");
+  const std::vector<tw::World> frames = tw::run_task(task, 3).frames;
+  const auto a = rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(mpe, s.mpe, task, 1), frames, task, s.frame);
+  s.mpe.calibrated_progress = 1;
+  const auto b = rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(mpe, s.mpe, task, 1), frames, task, s.frame);
+  REQUIRE(a.size() == b.size());
+  double apart = 0;
+  for (std::size_t t = 0; t < a.size(); ++t) {
+    CHECK(std::abs(a[t] - b[t]) <= 36 + 1e-4);
+    apart = std::max(apart, std::abs(a[t] - b[t]));
+  }
+  CHECK(apart > 1e-3);
+  // A motion whose videos do not come nearer its text cannot be calibrated: refused by name.
+  rl::TrainedMpe flat = mpe;
+  flat.range.end[4] = flat.range.start[4] + 1;
+  CHECK_THROWS_WITH(rl::victor_reward<victor::Hierarchical>(flat, s.mpe, task, 1), Catch::Contains("motion 4 starts at"));
 }
 
 namespace {

@@ -30,6 +30,9 @@ namespace victor::rl {
 // The MPE of `victor-toyworld train-reward` (its architecture and training recipe) with single-frame heads.
 using VictorMpe = tw::LearnedMpe;
 using VictorEvaluator = tw::LearnedEvaluator;
+// The same evaluator reading each motion's progress on its own measured range (MpeSettings::calibrated_progress).
+using CalibratedVictorEvaluator = MotionProgressEvaluator<VictorMpe, HashTextEncoder, NegativeL2, WellPosedConfidence,
+                                                          CalibratedProgress, FilteredSelection>;
 
 // The heads of train-reward without their motion context: the paper's single frame. PPO learned far worse from
 // the motion-context MPE although it recognises motions better (sum of mean success over the 11 tasks 0.57
@@ -57,12 +60,18 @@ struct MpeSettings {
   // the 4-task success sum (9 PPO seeds) was 1.71 and 1.22 on 2 video sets, against 2.09 and 0.95 for candidate 0
   // alone, at 3 times the MPE cost (issue 5's notes).
   bool ensemble = false;
+  // 0: `victor` and its ablations read progress as the paper does, WellPosedProgress{lambda_m}. In (0, 1]: through
+  // CalibratedProgress, each motion on the range its training videos span, reading this at their mean end. Off:
+  // at 1 the 4-task success sum (9 PPO seeds) rose from 2.09 and 0.95 to 2.03 and 1.55 on 2 video sets, pick the
+  // blue block learned on both, but the sum over the 11 tasks (3 seeds) fell from 3.16 to 1.86 (issue 5's notes).
+  float calibrated_progress = 0;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
 
-// A trained MPE and its lambda_m (choose_lambda_m on its training videos).
+// A trained MPE, its progress range on its training videos and the lambda_m chosen from it.
 struct TrainedMpe {
   VictorMpe model;
+  ProgressRange range;
   float lambda_m = 36;
   std::uint64_t seed = 0;    // MpeTrainConfig::seed
   double concordance = -1;   // progress_concordance on the validation videos; -1 when not measured
@@ -82,8 +91,9 @@ inline TrainedMpe train_mpe(const MpeSettings& s, const Matrix& text, const Vide
   VictorMpe model(ConvEncoder<float>(s.encoder, rng), std::size_t(text.cols()), s.heads, rng);
   MpeTrainer<VictorMpe> trainer(model, text, s.train, std::move(rivals));
   trainer.train(videos.videos, arbitrary.videos, nn::ProgressBar(s.train.steps, "mpe", s.progress_bar && ::isatty(STDERR_FILENO)));
-  const float lambda_m = choose_lambda_m(model, text, std::span<const TrainingVideo>(videos.videos));
-  return {std::move(model), lambda_m, s.train.seed};
+  ProgressRange range = measure_progress_range(model, text, std::span<const TrainingVideo>(videos.videos));
+  const float lambda_m = choose_lambda_m(range);
+  return {std::move(model), std::move(range), lambda_m, s.train.seed};
 }
 
 // The training seed of candidate k of MpeSettings::candidates: train.seed for the first, independent streams after.
@@ -112,14 +122,25 @@ inline Matrix task_text_table(const HashTextEncoder& text) {
 }
 
 // The VICtoR pipeline for one task: ground-truth states -> ExactMatch stage -> learned MPE -> Potential.
-template <class Potential>
-std::shared_ptr<RewardFunction> victor_reward(const TrainedMpe& mpe, const MpeSettings& s, int task, float gamma) {
-  using Model = RewardModel<GroundTruthStates, ExactMatch, VictorEvaluator, Potential>;
-  VictorEvaluator evaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, WellPosedProgress{mpe.lambda_m},
-                            s.lambda_c, s.selection);
+template <class Potential, class Evaluator>
+std::shared_ptr<RewardFunction> victor_pipeline(Evaluator evaluator, int task, float gamma) {
+  using Model = RewardModel<GroundTruthStates, ExactMatch, Evaluator, Potential>;
   return std::make_shared<ModelReward<Model>>(
       Model(GroundTruthStates{}, ExactMatch{}, std::move(evaluator), Potential{}, gamma), toy_task_knowledge(task),
       ObservationNeeds{.frames = true});
+}
+
+// The learned MPE read with the paper's WellPosedProgress{lambda_m}, or each motion on its own range.
+template <class Potential>
+std::shared_ptr<RewardFunction> victor_reward(const TrainedMpe& mpe, const MpeSettings& s, int task, float gamma) {
+  if (s.calibrated_progress > 0)
+    return victor_pipeline<Potential>(
+        CalibratedVictorEvaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{},
+                                  CalibratedProgress(mpe.range, s.calibrated_progress), s.lambda_c, s.selection),
+        task, gamma);
+  return victor_pipeline<Potential>(VictorEvaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{},
+                                                  WellPosedProgress{mpe.lambda_m}, s.lambda_c, s.selection),
+                                  task, gamma);
 }
 
 // The same pipeline over several MPEs: one reward model each, their potentials averaged (MpeSettings::ensemble).

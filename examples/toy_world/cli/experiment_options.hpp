@@ -22,13 +22,15 @@ struct ExperimentOptions {
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
 // options joined with these (shared_options), so that none can be missing from one command's list. The number of
 // task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
-inline constexpr std::array<std::string_view, 10> shared_option_names = {
-    "--steps-scale",  "--threads",       "--envs",          "--eval-episodes",     "--per-motion",
-    "--reward-steps", "--mpe-candidates", "--shaping-gamma", "--progress-contrast", "--seed"};
+inline constexpr std::array<std::string_view, 11> shared_option_names = {
+    "--steps-scale",   "--threads",           "--envs",          "--eval-episodes",     "--per-motion",
+    "--reward-steps",  "--mpe-candidates",    "--shaping-gamma", "--progress-contrast", "--calibrated-progress",
+    "--seed"};
 inline constexpr std::array<std::string_view, 1> shared_switch_names = {"--mpe-ensemble"};
 inline constexpr std::string_view shared_options_usage =
     "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--per-motion N] [--reward-steps N] "
-    "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] [--seed S]";
+    "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
+    "[--calibrated-progress E] [--seed S]";
 
 // Parses a command line of the command's `own` options and the shared ones.
 inline toyworld::cli::Args shared_options(const std::vector<std::string>& argv, std::vector<std::string_view> own) {
@@ -51,6 +53,7 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   o.zoo.shaping_gamma = float(a.number("--shaping-gamma", double(o.zoo.shaping_gamma), 0.5, 1.0));
   auto& weights = o.zoo.mpe.train.weights;
   weights.progress_contrast = a.number("--progress-contrast", weights.progress_contrast, 0.0, 1000.0);
+  o.zoo.mpe.calibrated_progress = float(a.number("--calibrated-progress", 0.0, 0.0, 1.0));
   const auto seed = a.number<std::uint64_t>("--seed", 0, 0, UINT64_MAX);
   o.zoo.seed = o.zoo.mpe.train.seed = o.zoo.liv.seed = o.zoo.lorel.seed = seed;
   o.zoo.threads = o.experiment.threads;

@@ -1,8 +1,9 @@
 // The learned Motion Progress Evaluator at inference (§4.3 "Inference"): motion* among the detected stage's
 // candidates from S(m, l^mo) through a Selection rule (the paper's argmax, or a filter over the environment's
 // frames); confidence of motion* against l^n through a ConfidenceRule; the first motion with progress 0 when
-// confidence <= lambda_c; otherwise progress from S(p, l^motion). A MotionEvaluator. A model with a motion
-// context (MpeHeadConfig::context_lag) gets each environment's base embeddings of its recent frames.
+// confidence <= lambda_c; otherwise progress from S(p, l^motion) (and motion*'s MotionId, for a rule that reads
+// it: MotionAwareProgress). A MotionEvaluator. A model with a motion context (MpeHeadConfig::context_lag) gets
+// each environment's base embeddings of its recent frames.
 #pragma once
 
 #include <span>
@@ -35,6 +36,7 @@ class MotionProgressEvaluator {
   // Per task: the text embedding of every candidate motion of every stage, and l^n.
   struct task_type {
     std::vector<nn::Mat<T>> stage_motions;
+    std::vector<std::vector<MotionId>> stage_motion_ids;  // the schema's MotionId of each of those rows
     nn::Mat<T> arbitrary;  // 1 x dim
   };
   struct workspace_type {
@@ -70,6 +72,7 @@ class MotionProgressEvaluator {
       std::vector<std::string> texts;
       for (MotionId mo : st.motions) texts.push_back(k.schema->motions.at(std::size_t(mo)));
       t.stage_motions.push_back(embed(texts));
+      t.stage_motion_ids.push_back(st.motions);
     }
     t.arbitrary = embed({arbitrary_movement_text});
     return t;
@@ -149,7 +152,11 @@ class MotionProgressEvaluator {
     const float s_star = ws.similarity[std::size_t(best)];
     const float confidence = float(confidence_(s_star, float(sim_(ws.m.row(r), t.arbitrary.row(0)))));
     if (!(confidence > lambda_c_)) return {0, 0.0f, confidence};
-    return {best, float(progress_(float(sim_(ws.p.row(r), candidates.row(best))))), confidence};
+    const float s_progress = float(sim_(ws.p.row(r), candidates.row(best)));
+    if constexpr (MotionAwareProgress<Progress>)
+      return {best, float(progress_(s_progress, t.stage_motion_ids[std::size_t(stage)][std::size_t(best)])), confidence};
+    else
+      return {best, float(progress_(s_progress)), confidence};
   }
 
   nn::Mat<T> embed(const std::vector<std::string>& texts) const {

@@ -3,6 +3,13 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
+#include <concepts>
+#include <string>
+#include <vector>
+
+#include "victor/error.hpp"
+#include "victor/observation.hpp"
 
 namespace victor {
 
@@ -17,6 +24,66 @@ struct WellPosedProgress {
 struct PaperProgress {
   float lambda_m = 36;
   float operator()(float s) const { return s / lambda_m; }
+};
+
+// A trained MPE's mean distance -S(p, l^b) at the first and last frames of each motion b's videos, and how many
+// videos were measured (measure_progress_range in victor/motion/lambda_m.hpp; 0 videos: start and end are NaN).
+struct ProgressRange {
+  std::vector<double> start, end;
+  std::vector<int> videos;
+};
+
+// Beyond the paper: each motion's progress on its own measured range. A trained MPE rarely brings p onto l^b: a
+// motion's videos may begin 24 units from l^b and end 14 away, so WellPosedProgress reads it from 0.09 to 0.48 and
+// a motion with a short range barely moves the potential (issue 5's notes). Here distance start_b reads 0 and
+// end_b reads `at_end`, linearly; nearer than end_b progress keeps rising, linearly to 1 at distance 0, so the
+// last stretch of a motion still pays and its end stays below the next motion's start. at_end = 1 reads every
+// frame nearer than end_b as done. The evaluator passes the schema's MotionId of motion*.
+class CalibratedProgress {
+ public:
+  CalibratedProgress() = default;
+  // Throws victor::shape_error for a motion without videos, or whose mean start is not a finite distance
+  // above its mean end (a motion the model does not bring nearer its text), and for at_end outside (0, 1].
+  explicit CalibratedProgress(const ProgressRange& r, float at_end = 1) : at_end_(at_end) {
+    if (!(at_end > 0 && at_end <= 1))
+      throw shape_error("CalibratedProgress: at_end is " + std::to_string(at_end) + ", expected a value in (0, 1]");
+    if (r.end.size() != r.start.size() || r.videos.size() != r.start.size())
+      throw shape_error("CalibratedProgress: " + std::to_string(r.start.size()) + " starts, " +
+                        std::to_string(r.end.size()) + " ends and " + std::to_string(r.videos.size()) +
+                        " video counts, expected one of each per motion");
+    for (std::size_t b = 0; b < r.start.size(); ++b) {
+      if (r.videos[b] <= 0)
+        throw shape_error("CalibratedProgress: motion " + std::to_string(b) + " has no video to calibrate on");
+      if (!std::isfinite(r.start[b]) || !std::isfinite(r.end[b]) || !(r.start[b] > r.end[b]) || !(r.end[b] >= 0))
+        throw shape_error("CalibratedProgress: motion " + std::to_string(b) + " starts at distance " +
+                          std::to_string(r.start[b]) + " and ends at " + std::to_string(r.end[b]) +
+                          ", expected finite distances >= 0 with the start above the end");
+      start_.push_back(float(r.start[b]));
+      end_.push_back(float(r.end[b]));
+    }
+  }
+
+  std::size_t motions() const { return start_.size(); }
+  float at_end() const { return at_end_; }
+
+  float operator()(float s, MotionId b) const {
+    if (b < 0 || std::size_t(b) >= start_.size())
+      throw shape_error("CalibratedProgress: motion " + std::to_string(b) + " is outside the " +
+                        std::to_string(start_.size()) + " calibrated motions");
+    const float start = start_[std::size_t(b)], end = end_[std::size_t(b)], d = -s;
+    if (d >= end) return std::max(0.0f, at_end_ * (start - d) / (start - end));
+    return end > 0 ? std::min(1.0f, at_end_ + (1 - at_end_) * (end - d) / end) : 1.0f;
+  }
+
+ private:
+  std::vector<float> start_, end_;
+  float at_end_ = 1;
+};
+
+// A progress rule that reads which motion the similarity is to (CalibratedProgress) rather than S alone.
+template <class P>
+concept MotionAwareProgress = requires(const P& p, float s, MotionId b) {
+  { p(s, b) } -> std::convertible_to<float>;
 };
 
 }  // namespace victor
