@@ -46,8 +46,10 @@ struct VideoSet {
   }
 };
 
-// `per_motion` successful expert videos of every motion, each from a random valid start.
-inline VideoSet motion_videos(const Schema& schema, int per_motion, int size, std::uint64_t seed) {
+// `per_motion` successful expert videos of every motion, each from a random valid start; a `handover` share of
+// them (drawn per video) starts where another object's stage has just ended (toyworld::handover_start).
+inline VideoSet motion_videos(const Schema& schema, int per_motion, int size, std::uint64_t seed,
+                              double handover = 0) {
   VideoSet set;
   const tw::Renderer renderer(size, size);
   const tw::SchemaMap map(schema);
@@ -56,7 +58,9 @@ inline VideoSet motion_videos(const Schema& schema, int per_motion, int size, st
     int made = 0;
     for (std::uint64_t attempt = 0; made < per_motion && attempt < std::uint64_t(per_motion) * 4; ++attempt) {
       const std::uint64_t s = tw::Rng::derive(seed, std::uint64_t(m) * 100000 + attempt);
-      const tw::Rollout r = tw::run_motion(tw::random_start(motion, s), motion, s + 1);
+      const bool after_other = handover > 0 && tw::Rng(tw::Rng::derive(s, 2)).uniform() < handover;
+      const tw::World start = after_other ? tw::handover_start(motion, s) : tw::random_start(motion, s);
+      const tw::Rollout r = tw::run_motion(start, motion, s + 1);
       if (!r.success || r.frames.size() < 3) continue;
       set.add(r, map.motion(motion), renderer, map);
       ++made;

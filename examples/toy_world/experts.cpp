@@ -2,6 +2,7 @@
 #include "experts.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -118,20 +119,48 @@ WorldStates random_states_for(Motion m, Rng& rng) {
   }
 }
 
+namespace {
+// The last motion of each stage template of Table 7: where a stage, and the motion clip it ends, is done.
+constexpr std::array<Motion, 7> stage_enders = {M::push_drawer,        M::pull_drawer,          M::slide_box_forward,
+                                                 M::slide_box_backward, M::push_button,          M::place_block_in_drawer,
+                                                 M::place_block_on_table};
+
+// Random states from which `m` can start, the gripper anywhere in its workspace (which includes high and away, so
+// that within a motion video only closing in on the target changes steadily, not merely the gripper's height),
+// then `chain` run by its experts; nullopt when a motion of the chain fails or `m` cannot start after it.
+std::optional<World> start_after(Motion m, std::span<const Motion> chain, Rng& rng) {
+  World w;
+  w.reset(random_states_for(m, rng), rng.next());
+  const Vec3 lo = geom::gripper_lo, hi = geom::gripper_hi;
+  w.teleport_gripper({rng.uniform(lo.x, hi.x), rng.uniform(lo.y, hi.y), rng.uniform(0.05, hi.z)});
+  const Rollout r = run_motions(w, chain, rng.next());
+  if (r.success && can_start(m, r.frames.back())) return r.frames.back();
+  return std::nullopt;
+}
+}  // namespace
+
 World random_start(Motion m, std::uint64_t seed) {
   Rng rng(seed);
   const auto chain = predecessors(m);
-  for (int attempt = 0; attempt < 50; ++attempt) {
-    World w;
-    w.reset(random_states_for(m, rng), rng.next());
-    // The gripper starts anywhere in its workspace (which includes high and away), so that within a motion
-    // video only closing in on the target changes steadily, not merely the gripper's height.
-    const Vec3 lo = geom::gripper_lo, hi = geom::gripper_hi;
-    w.teleport_gripper({rng.uniform(lo.x, hi.x), rng.uniform(lo.y, hi.y), rng.uniform(0.05, hi.z)});
-    const Rollout r = run_motions(w, chain, rng.next());
-    if (r.success && can_start(m, r.frames.back())) return r.frames.back();
-  }
+  for (int attempt = 0; attempt < 50; ++attempt)
+    if (auto w = start_after(m, chain, rng)) return *w;
   throw error("random_start: no valid start found for \"" + std::string(description(m)) + "\"");
+}
+
+World handover_start(Motion m, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<Motion> enders;
+  for (Motion e : stage_enders)
+    if (object_of(e) != object_of(m)) enders.push_back(e);
+  for (int attempt = 0; attempt < 200; ++attempt) {
+    const Motion e = enders[std::size_t(rng.below(int(enders.size())))];
+    std::vector<Motion> chain = predecessors(e);
+    chain.push_back(e);
+    for (Motion p : predecessors(m)) chain.push_back(p);
+    if (auto w = start_after(m, chain, rng)) return *w;
+  }
+  throw error("handover_start: no start found for \"" + std::string(description(m)) +
+              "\" after another object's motion");
 }
 
 MotionExpert::MotionExpert(Motion m, std::uint64_t seed, ExpertNoise noise)

@@ -22,6 +22,11 @@ bool motion_done(Motion m, const World& start, const World& now);
 // (e.g. "pull the drawer out" starts where "reach the closed drawer holder top" ended).
 WorldStates random_states_for(Motion m, Rng& rng);
 World random_start(Motion m, std::uint64_t seed);
+// A valid start of `m` where another object's stage has just ended, as when a motion is clipped from a long
+// demonstration: random states, a random stage-ending motion of another object (e.g. "pull the drawer out")
+// run by its experts after its predecessors, then m's predecessors. "reach the blue block" then begins with
+// the gripper at the drawer handle it has just pulled.
+World handover_start(Motion m, std::uint64_t seed);
 
 struct ExpertNoise {
   double speed_lo = 0.03, speed_hi = 0.04;  // per-axis speed per step, drawn per episode

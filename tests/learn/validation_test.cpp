@@ -290,3 +290,22 @@ TEST_CASE("CalibratedProgress reads each motion from 0 at its mean start to at_e
   CHECK_THROWS_WITH(CalibratedProgress(ProgressRange{{24, 18}, {14}, {30, 30}}),
                     Catch::Contains("2 starts, 1 ends and 2 video counts"));
 }
+
+TEST_CASE("SelectedProgress reads the chosen motions by one rule and the others by another", "[learn][validation]") {
+  const CalibratedProgress calibrated(ProgressRange{{24, 18, 30}, {14, 13, 10}, {30, 30, 30}});
+  const WellPosedProgress paper{36};
+  const SelectedProgress progress(calibrated, paper, {false, true, false});
+  static_assert(MotionAwareProgress<SelectedProgress<CalibratedProgress, WellPosedProgress>>);
+  CHECK(progress(-15.5f, 1) == Approx(0.5f));  // motion 1 calibrated: 18 to 13
+  CHECK(progress(-15.5f, 1) == calibrated(-15.5f, 1));
+  CHECK(progress(-18, 0) == Approx(0.5f));  // motions 0 and 2 the paper's: 1 - 18/36
+  CHECK(progress(-18, 0) == paper(-18));
+  CHECK(progress(-9, 2) == paper(-9));
+  CHECK(progress(-9, 2) != calibrated(-9, 2));
+  CHECK_THROWS_WITH(progress(-1, 3), Catch::Contains("motion 3 is outside the 3 motions"));
+  CHECK_THROWS_WITH(progress(-1, -2), Catch::Contains("motion -2"));
+  // A rule reading S alone and one reading the motion, either way round.
+  const SelectedProgress flipped(paper, calibrated, {false, true, false});
+  CHECK(flipped(-15.5f, 1) == paper(-15.5f));
+  CHECK(flipped(-15.5f, 0) == calibrated(-15.5f, 0));
+}

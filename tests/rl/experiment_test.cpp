@@ -116,6 +116,12 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --progress-contrast -1 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --per-task 2 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --calibrated-progress 1.5 --out /tmp/victor_rl_x") == 2);
+  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --handover-starts 2 --out /tmp/victor_rl_x") == 2);
+  // --calibrated-motions: only with --calibrated-progress, with a motion, and each a motion of the schema.
+  const std::string stage = "experiment --tasks all --rewards stage --seeds 1 --out /tmp/victor_rl_x ";
+  CHECK(run_command(stage + "--calibrated-motions \"reach the blue block\"") == 2);
+  CHECK(run_command(stage + "--calibrated-progress 1 --calibrated-motions \" , \"") == 2);
+  CHECK(run_command(stage + "--calibrated-progress 1 --calibrated-motions \"reach the blue block,fly\"") == 1);
 }
 
 // experiment and demo parse the shared options from one list (shared_options), which the usage documents whole.
@@ -132,14 +138,22 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(run_command("demo --per-task 5") == 2);  // demo trains no reward on task videos
   const rl::ExperimentOptions o = rl::experiment_options(
       rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
-                          "--progress-contrast", "0.25", "--calibrated-progress", "0.8"},
+                          "--progress-contrast", "0.25", "--calibrated-progress", "0.8", "--handover-starts", "0.5"},
                          {"--out"}));
   CHECK(o.zoo.shaping_gamma == Approx(0.9f));
   CHECK(o.zoo.mpe.train.weights.progress_contrast == 0.25);
   CHECK(o.zoo.mpe.calibrated_progress == 0.8f);
+  CHECK(o.zoo.mpe.calibrated_motions.empty());  // every motion
+  CHECK(o.zoo.handover_starts == 0.5);
+  const rl::ExperimentOptions some = rl::experiment_options(rl::shared_options(
+      {"--calibrated-progress", "1", "--calibrated-motions", "lift the grasped blue block, reach the blue block"}, {}));
+  const auto schema = victor::schemas::paper_sim();
+  CHECK(some.zoo.mpe.calibrated_motions == std::vector<victor::MotionId>{schema->motion_index("lift the grasped blue block"),
+                                                                         schema->motion_index("reach the blue block")});
   const rl::ExperimentOptions paper = rl::experiment_options(rl::shared_options({}, {}));
   CHECK(paper.zoo.mpe.train.weights.progress_contrast == 0);  // the paper's L_total
   CHECK(paper.zoo.mpe.calibrated_progress == 0);              // and WellPosedProgress{lambda_m}
+  CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts
   CHECK(o.zoo.mpe.ensemble);
   CHECK(o.zoo.seed == 5);
   CHECK(o.zoo.mpe.train.seed == 5);
@@ -210,6 +224,32 @@ TEST_CASE("the zoo's ensemble averages the potentials of its MPE candidates", "[
   CHECK(apart > 1e-3);  // two different models, so their mean is neither one
 }
 
+// ZooSettings::handover_starts: motion_videos' `handover` share of videos begins at toyworld::handover_start.
+TEST_CASE("a handover share of motion videos starts where another object's stage has ended", "[experiment]") {
+  const auto schema = victor::schemas::paper_sim();
+  const rl::VideoSet paper = rl::motion_videos(*schema, 4, 16, 9);
+  const rl::VideoSet none = rl::motion_videos(*schema, 4, 16, 9, 0.0);
+  const rl::VideoSet all = rl::motion_videos(*schema, 4, 16, 9, 1.0);
+  const rl::VideoSet half = rl::motion_videos(*schema, 4, 16, 9, 0.5);
+  REQUIRE(all.videos.size() == 4 * 15);
+  REQUIRE(paper.videos.size() == all.videos.size());
+  REQUIRE(half.videos.size() == all.videos.size());
+  auto same_start = [](const victor::TrainingVideo& a, const victor::TrainingVideo& b) {
+    const victor::ImageView x = a.frames.front(), y = b.frames.front();
+    return a.motion == b.motion && std::equal(x.data, x.data + x.row_stride() * x.height, y.data);
+  };
+  int unchanged = 0, moved = 0, from_paper = 0;
+  for (std::size_t i = 0; i < all.videos.size(); ++i) {
+    unchanged += same_start(paper.videos[i], none.videos[i]);
+    moved += !same_start(paper.videos[i], all.videos[i]);
+    from_paper += same_start(paper.videos[i], half.videos[i]);
+  }
+  CHECK(unchanged == 60);  // share 0 is the paper's videos
+  CHECK(moved >= 55);      // share 1 starts (nearly) every video elsewhere: a few motions start at their holder
+  CHECK(from_paper >= 15);  // share 0.5, about half of each
+  CHECK(from_paper <= 45);
+}
+
 // MpeSettings::calibrated_progress: the same MPE, with each motion's progress read on its own training range
 // (CalibratedProgress) instead of WellPosedProgress{lambda_m}; stage and motion are read alike, so the potentials
 // (lambda_m = 36 per motion, Hierarchical) differ by less than one motion.
@@ -236,6 +276,17 @@ TEST_CASE("victor reads progress on each motion's range when calibrated", "[expe
     apart = std::max(apart, std::abs(a[t] - b[t]));
   }
   CHECK(apart > 1e-3);
+  // Calibrating only the task's motion reads as calibrating all; only another motion, as the paper's rule.
+  for (const auto& [motion, expected] : {std::pair{"reach the blue block", &b}, {"lift the grasped blue block", &a}}) {
+    INFO(motion);
+    s.mpe.calibrated_motions = {schema->motion_index(motion)};
+    CHECK(rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(mpe, s.mpe, task, 1), frames, task, s.frame) ==
+          *expected);
+  }
+  s.mpe.calibrated_motions = {victor::MotionId(all_motions)};
+  CHECK_THROWS_WITH(rl::victor_reward<victor::Hierarchical>(mpe, s.mpe, task, 1),
+                    Catch::Contains("calibrated motion 15 is outside the 15 motions"));
+  s.mpe.calibrated_motions.clear();
   // A motion whose videos do not come nearer its text cannot be calibrated: refused by name.
   rl::TrainedMpe flat = mpe;
   flat.range.end[4] = flat.range.start[4] + 1;

@@ -22,6 +22,36 @@ TEST_CASE("every motion expert succeeds from at least 99% of random valid starts
   }
 }
 
+// handover_start: a motion begins where another object's stage-ending motion left the world.
+TEST_CASE("every motion can start where another object's stage has just ended", "[toyworld][experts]") {
+  constexpr int trials = 20;
+  for (int m = 0; m < motion_count; ++m) {
+    INFO(description(Motion(m)));
+    int ok = 0;
+    for (int i = 0; i < trials; ++i) {
+      const World start = handover_start(Motion(m), 104729 * std::uint64_t(m) + i);
+      REQUIRE(can_start(Motion(m), start));
+      ok += run_motion(start, Motion(m), 31 * std::uint64_t(i) + 5).success;
+    }
+    CHECK(ok >= trials * 9 / 10);
+  }
+  // Seeded: the same seed, the same start.
+  CHECK(handover_start(Motion::reach_block, 3).gripper().x == handover_start(Motion::reach_block, 3).gripper().x);
+  // "reach the blue block" begins at the drawer handle or the box holder it has just moved, or at the button, so
+  // the gripper starts far lower and nearer those holders than from random_start's uniform workspace.
+  int at_holder = 0, random_at_holder = 0;
+  for (std::uint64_t i = 0; i < 40; ++i) {
+    auto near_holder = [](const World& w) {
+      const Vec3 g = w.gripper();
+      return (g - w.handle()).max_abs() <= 0.05 || (g - w.holder()).max_abs() <= 0.08;
+    };
+    at_holder += near_holder(handover_start(Motion::reach_block, i));
+    random_at_holder += near_holder(random_start(Motion::reach_block, i));
+  }
+  CHECK(at_holder >= 15);
+  CHECK(random_at_holder <= 5);
+}
+
 TEST_CASE("a motion that cannot start is refused", "[toyworld][experts]") {
   World w;
   w.reset({{state::closed, state::closed, state::closed, state::in_box}}, 1);  // block under the lid

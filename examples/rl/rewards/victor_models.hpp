@@ -8,6 +8,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <unistd.h>
 #include <vector>
 
@@ -29,10 +30,11 @@ namespace victor::rl {
 
 // The MPE of `victor-toyworld train-reward` (its architecture and training recipe) with single-frame heads.
 using VictorMpe = tw::LearnedMpe;
-using VictorEvaluator = tw::LearnedEvaluator;
-// The same evaluator reading each motion's progress on its own measured range (MpeSettings::calibrated_progress).
-using CalibratedVictorEvaluator = MotionProgressEvaluator<VictorMpe, HashTextEncoder, NegativeL2, WellPosedConfidence,
-                                                          CalibratedProgress, FilteredSelection>;
+// train-reward's evaluator, reading progress through `Progress`: with WellPosedProgress, tw::LearnedEvaluator itself.
+template <class Progress>
+using VictorEvaluator =
+    MotionProgressEvaluator<VictorMpe, HashTextEncoder, NegativeL2, WellPosedConfidence, Progress, FilteredSelection>;
+static_assert(std::is_same_v<VictorEvaluator<WellPosedProgress>, tw::LearnedEvaluator>);
 
 // The heads of train-reward without their motion context: the paper's single frame. PPO learned far worse from
 // the motion-context MPE although it recognises motions better (sum of mean success over the 11 tasks 0.57
@@ -65,6 +67,9 @@ struct MpeSettings {
   // at 1 the 4-task success sum (9 PPO seeds) rose from 2.09 and 0.95 to 2.03 and 1.55 on 2 video sets, pick the
   // blue block learned on both, but the sum over the 11 tasks (3 seeds) fell from 3.16 to 1.86 (issue 5's notes).
   float calibrated_progress = 0;
+  // With calibrated_progress: the schema motions read on their range, the others by WellPosedProgress{lambda_m}
+  // (SelectedProgress). Empty: every motion.
+  std::vector<MotionId> calibrated_motions;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
 
@@ -121,26 +126,37 @@ inline Matrix task_text_table(const HashTextEncoder& text) {
   return out;
 }
 
-// The VICtoR pipeline for one task: ground-truth states -> ExactMatch stage -> learned MPE -> Potential.
-template <class Potential, class Evaluator>
-std::shared_ptr<RewardFunction> victor_pipeline(Evaluator evaluator, int task, float gamma) {
+// The VICtoR pipeline for one task: ground-truth states -> ExactMatch stage -> the learned MPE, its progress read
+// through `progress` -> Potential.
+template <class Potential, class Progress>
+std::shared_ptr<RewardFunction> victor_pipeline(const TrainedMpe& mpe, const MpeSettings& s, Progress progress,
+                                                int task, float gamma) {
+  using Evaluator = VictorEvaluator<Progress>;
   using Model = RewardModel<GroundTruthStates, ExactMatch, Evaluator, Potential>;
+  Evaluator evaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, std::move(progress), s.lambda_c,
+                      s.selection);
   return std::make_shared<ModelReward<Model>>(
       Model(GroundTruthStates{}, ExactMatch{}, std::move(evaluator), Potential{}, gamma), toy_task_knowledge(task),
       ObservationNeeds{.frames = true});
 }
 
-// The learned MPE read with the paper's WellPosedProgress{lambda_m}, or each motion on its own range.
+// The learned MPE read with the paper's WellPosedProgress{lambda_m}, or each motion (or each of
+// MpeSettings::calibrated_motions) on its own range.
 template <class Potential>
 std::shared_ptr<RewardFunction> victor_reward(const TrainedMpe& mpe, const MpeSettings& s, int task, float gamma) {
-  if (s.calibrated_progress > 0)
-    return victor_pipeline<Potential>(
-        CalibratedVictorEvaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{},
-                                  CalibratedProgress(mpe.range, s.calibrated_progress), s.lambda_c, s.selection),
-        task, gamma);
-  return victor_pipeline<Potential>(VictorEvaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{},
-                                                  WellPosedProgress{mpe.lambda_m}, s.lambda_c, s.selection),
-                                  task, gamma);
+  const WellPosedProgress paper{mpe.lambda_m};
+  if (s.calibrated_progress == 0) return victor_pipeline<Potential>(mpe, s, paper, task, gamma);
+  CalibratedProgress calibrated(mpe.range, s.calibrated_progress);
+  if (s.calibrated_motions.empty()) return victor_pipeline<Potential>(mpe, s, std::move(calibrated), task, gamma);
+  std::vector<bool> chosen(calibrated.motions());
+  for (MotionId b : s.calibrated_motions) {
+    if (b < 0 || std::size_t(b) >= chosen.size())
+      throw shape_error("victor_reward: calibrated motion " + std::to_string(b) + " is outside the " +
+                        std::to_string(chosen.size()) + " motions of the MPE");
+    chosen[std::size_t(b)] = true;
+  }
+  return victor_pipeline<Potential>(mpe, s, SelectedProgress(std::move(calibrated), paper, std::move(chosen)), task,
+                                    gamma);
 }
 
 // The same pipeline over several MPEs: one reward model each, their potentials averaged (MpeSettings::ensemble).

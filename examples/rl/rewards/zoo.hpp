@@ -38,6 +38,11 @@ struct ZooSettings {
   int arbitrary_length = 20;
   int frame = 64;        // frames are rendered at frame x frame (the MPE's input size)
   double validation_share = 0.2;  // held-out motion videos per motion, as a share of per_motion (at least 2)
+  // Beyond the paper: the share of motion videos (training and held-out) that start where another object's stage
+  // has just ended (motion_videos' `handover`). With 0, the paper's, a stage's first motion is seen only from
+  // random starts, and at a stage change the learned motion head read "open the drawer then move the blue block
+  // to the drawer"'s last motion while the gripper was still at the handle (issue 5's notes).
+  double handover_starts = 0;
   // Every shaped reward is r_t = gamma * phi(o_t) - phi(o_{t-1}). The paper's is 1 (§4.4); Ng et al.'s policy
   // invariance needs PPO's discount, but 0.99 lowered victor's 4-task success sum (9 PPO seeds) from 2.09 to 1.17
   // on video set 0 (issue 5's notes).
@@ -64,10 +69,11 @@ class RewardZoo {
     const bool tasks = wants("liv") || wants("lorel") || wants("victor-task");
     if (victor) {
       say(log, "making motion-level videos (" + std::to_string(s.per_motion) + " per motion) ...");
-      motions_ = motion_videos(*schemas::paper_sim(), s.per_motion, s.frame, s.seed * 3 + 1);
+      motions_ = motion_videos(*schemas::paper_sim(), s.per_motion, s.frame, s.seed * 3 + 1, s.handover_starts);
       // Scores the MPE candidates (MpeSettings::candidates) on videos none of them trained on.
       const int held_out = std::max(2, int(std::lround(s.per_motion * s.validation_share)));
-      validation_ = motion_videos(*schemas::paper_sim(), held_out, s.frame, tw::Rng::derive(s.seed * 3 + 1, 1));
+      validation_ = motion_videos(*schemas::paper_sim(), held_out, s.frame, tw::Rng::derive(s.seed * 3 + 1, 1),
+                                  s.handover_starts);
     }
     if (victor || wants("victor-task")) arbitrary_ = arbitrary_videos(*schemas::paper_sim(), s.arbitrary, s.arbitrary_length, s.frame, s.seed * 3 + 2);
     if (tasks) {

@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <sstream>
 
 #include "args.hpp"
 #include "commands.hpp"
@@ -17,28 +16,17 @@ namespace {
 
 using namespace victor;
 
-std::vector<std::string> split(const std::string& list) {
-  std::vector<std::string> out;
-  std::stringstream in(list);
-  for (std::string item; std::getline(in, item, ',');) {
-    while (!item.empty() && item.front() == ' ') item.erase(item.begin());
-    while (!item.empty() && item.back() == ' ') item.pop_back();
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
-
 int run(const std::vector<std::string>& argv) {
   namespace tw = victor::toyworld;
   const tw::cli::Args a = rl::shared_options(argv, {"--tasks", "--rewards", "--seeds", "--out", "--per-task"});
   const std::string task_list = a.required("--tasks"), out = a.required("--out");
-  const std::vector<std::string> rewards = split(a.required("--rewards"));
+  const std::vector<std::string> rewards = tw::cli::split_list(a.required("--rewards"));
   const int seeds = a.number("--seeds", 3, 1, 100);
   std::vector<int> tasks;
   if (task_list == "all")
     for (int t = 0; t < tw::task_count; ++t) tasks.push_back(t);
-  else
-    for (const auto& name : split(task_list)) tasks.push_back(tw::task_index(name));  // unknown: exit 1, names them
+  else  // an unknown name: exit 1, naming the tasks
+    for (const auto& name : tw::cli::split_list(task_list)) tasks.push_back(tw::task_index(name));
   if (tasks.empty() || rewards.empty()) throw tw::cli::usage_error("--tasks and --rewards need at least one name");
   rl::ExperimentOptions options = rl::experiment_options(a);
   options.zoo.per_task = a.number("--per-task", options.zoo.per_task, 3, 10000);

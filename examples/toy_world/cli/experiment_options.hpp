@@ -22,15 +22,16 @@ struct ExperimentOptions {
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
 // options joined with these (shared_options), so that none can be missing from one command's list. The number of
 // task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
-inline constexpr std::array<std::string_view, 11> shared_option_names = {
-    "--steps-scale",   "--threads",           "--envs",          "--eval-episodes",     "--per-motion",
-    "--reward-steps",  "--mpe-candidates",    "--shaping-gamma", "--progress-contrast", "--calibrated-progress",
-    "--seed"};
+inline constexpr std::array<std::string_view, 13> shared_option_names = {
+    "--steps-scale",     "--threads",           "--envs",          "--eval-episodes",     "--per-motion",
+    "--handover-starts", "--reward-steps",      "--mpe-candidates", "--shaping-gamma",    "--progress-contrast",
+    "--calibrated-progress", "--calibrated-motions", "--seed"};
 inline constexpr std::array<std::string_view, 1> shared_switch_names = {"--mpe-ensemble"};
 inline constexpr std::string_view shared_options_usage =
-    "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--per-motion N] [--reward-steps N] "
+    "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--per-motion N] [--handover-starts Q] "
+    "[--reward-steps N] "
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
-    "[--calibrated-progress E] [--seed S]";
+    "[--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] [--seed S]";
 
 // Parses a command line of the command's `own` options and the shared ones.
 inline toyworld::cli::Args shared_options(const std::vector<std::string>& argv, std::vector<std::string_view> own) {
@@ -46,6 +47,7 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   o.experiment.envs = std::size_t(a.number("--envs", 16, 1, 1024));
   o.experiment.eval_episodes = a.number("--eval-episodes", 100, 1, 100000);
   o.zoo.per_motion = a.number("--per-motion", o.zoo.per_motion, 3, 10000);
+  o.zoo.handover_starts = a.number("--handover-starts", o.zoo.handover_starts, 0.0, 1.0);
   const long steps = a.number<long>("--reward-steps", o.zoo.mpe.train.steps, 1, 10000000);
   o.zoo.mpe.train.steps = o.zoo.liv.steps = o.zoo.lorel.steps = steps;
   o.zoo.mpe.candidates = a.number("--mpe-candidates", o.zoo.mpe.candidates, 1, 64);
@@ -53,7 +55,16 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   o.zoo.shaping_gamma = float(a.number("--shaping-gamma", double(o.zoo.shaping_gamma), 0.5, 1.0));
   auto& weights = o.zoo.mpe.train.weights;
   weights.progress_contrast = a.number("--progress-contrast", weights.progress_contrast, 0.0, 1000.0);
-  o.zoo.mpe.calibrated_progress = float(a.number("--calibrated-progress", 0.0, 0.0, 1.0));
+  auto& mpe = o.zoo.mpe;
+  mpe.calibrated_progress = float(a.number("--calibrated-progress", double(mpe.calibrated_progress), 0.0, 1.0));
+  if (const auto motions = a.get("--calibrated-motions")) {
+    if (mpe.calibrated_progress == 0)
+      throw toyworld::cli::usage_error("--calibrated-motions needs --calibrated-progress E with E > 0");
+    const auto schema = schemas::paper_sim();
+    for (const auto& name : toyworld::cli::split_list(*motions))  // an unknown name: exit 1, naming the motions
+      mpe.calibrated_motions.push_back(schema->motion_index(name, "--calibrated-motions"));
+    if (mpe.calibrated_motions.empty()) throw toyworld::cli::usage_error("--calibrated-motions needs a motion");
+  }
   const auto seed = a.number<std::uint64_t>("--seed", 0, 0, UINT64_MAX);
   o.zoo.seed = o.zoo.mpe.train.seed = o.zoo.liv.seed = o.zoo.lorel.seed = seed;
   o.zoo.threads = o.experiment.threads;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <concepts>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "victor/error.hpp"
@@ -84,6 +85,34 @@ class CalibratedProgress {
 template <class P>
 concept MotionAwareProgress = requires(const P& p, float s, MotionId b) {
   { p(s, b) } -> std::convertible_to<float>;
+};
+
+// Beyond the paper: the motions marked in `chosen` read through one rule and every other motion through another,
+// e.g. CalibratedProgress only where it helps and WellPosedProgress elsewhere: calibrating every motion raised
+// "pick the blue block" but lowered "open the box" and "open the drawer" (issue 5's notes).
+template <class Chosen, class Others>
+class SelectedProgress {
+ public:
+  SelectedProgress(Chosen chosen, Others others, std::vector<bool> is_chosen)
+      : chosen_(std::move(chosen)), others_(std::move(others)), is_chosen_(std::move(is_chosen)) {}
+
+  float operator()(float s, MotionId b) const {
+    if (b < 0 || std::size_t(b) >= is_chosen_.size())
+      throw shape_error("SelectedProgress: motion " + std::to_string(b) + " is outside the " +
+                        std::to_string(is_chosen_.size()) + " motions it selects among");
+    return is_chosen_[std::size_t(b)] ? read(chosen_, s, b) : read(others_, s, b);
+  }
+
+ private:
+  template <class P>
+  static float read(const P& p, float s, MotionId b) {
+    if constexpr (MotionAwareProgress<P>) return float(p(s, b));
+    else return float(p(s));
+  }
+
+  Chosen chosen_;
+  Others others_;
+  std::vector<bool> is_chosen_;
 };
 
 }  // namespace victor
