@@ -68,7 +68,8 @@ struct MpeSettings {
   // blue block learned on both, but the sum over the 11 tasks (3 seeds) fell from 3.16 to 1.86 (issue 5's notes).
   float calibrated_progress = 0;
   // With calibrated_progress: the schema motions read on their range, the others by WellPosedProgress{lambda_m}
-  // (SelectedProgress). Empty: every motion.
+  // (SelectedProgress). Empty: every motion. At 0.8 with the 6 block motions alone, the 11-task sum (3 seeds, one
+  // video set) was 3.36 against the paper's 3.16: pick the blue block 1.00 on every seed, the rest within a seed.
   std::vector<MotionId> calibrated_motions;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
