@@ -153,10 +153,8 @@ class MotionProgressEvaluator {
     const float confidence = float(confidence_(s_star, float(sim_(ws.m.row(r), t.arbitrary.row(0)))));
     if (!(confidence > lambda_c_)) return {0, 0.0f, confidence};
     const float s_progress = float(sim_(ws.p.row(r), candidates.row(best)));
-    if constexpr (MotionAwareProgress<Progress>)
-      return {best, float(progress_(s_progress, t.stage_motion_ids[std::size_t(stage)][std::size_t(best)])), confidence};
-    else
-      return {best, float(progress_(s_progress)), confidence};
+    const MotionId motion = t.stage_motion_ids[std::size_t(stage)][std::size_t(best)];
+    return {best, read_progress(progress_, s_progress, motion), confidence};
   }
 
   nn::Mat<T> embed(const std::vector<std::string>& texts) const {

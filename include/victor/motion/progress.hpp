@@ -87,6 +87,13 @@ concept MotionAwareProgress = requires(const P& p, float s, MotionId b) {
   { p(s, b) } -> std::convertible_to<float>;
 };
 
+// Progress by rule `p` of similarity `s` to motion `b`: rules that read S alone are not told the motion.
+template <class P>
+float read_progress(const P& p, float s, MotionId b) {
+  if constexpr (MotionAwareProgress<P>) return float(p(s, b));
+  else return float(p(s));
+}
+
 // Beyond the paper: the motions marked in `chosen` read through one rule and every other motion through another,
 // e.g. CalibratedProgress only where it helps and WellPosedProgress elsewhere: calibrating every motion raised
 // "pick the blue block" but lowered "open the box" and "open the drawer" (issue 5's notes).
@@ -100,16 +107,10 @@ class SelectedProgress {
     if (b < 0 || std::size_t(b) >= is_chosen_.size())
       throw shape_error("SelectedProgress: motion " + std::to_string(b) + " is outside the " +
                         std::to_string(is_chosen_.size()) + " motions it selects among");
-    return is_chosen_[std::size_t(b)] ? read(chosen_, s, b) : read(others_, s, b);
+    return is_chosen_[std::size_t(b)] ? read_progress(chosen_, s, b) : read_progress(others_, s, b);
   }
 
  private:
-  template <class P>
-  static float read(const P& p, float s, MotionId b) {
-    if constexpr (MotionAwareProgress<P>) return float(p(s, b));
-    else return float(p(s));
-  }
-
   Chosen chosen_;
   Others others_;
   std::vector<bool> is_chosen_;
