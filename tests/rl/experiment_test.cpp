@@ -138,13 +138,15 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(run_command("demo --per-task 5") == 2);  // demo trains no reward on task videos
   const rl::ExperimentOptions o = rl::experiment_options(
       rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
-                          "--progress-contrast", "0.25", "--calibrated-progress", "0.8", "--handover-starts", "0.5"},
+                          "--progress-contrast", "0.25", "--calibrated-progress", "0.8", "--handover-starts", "0.5",
+                          "--first-motion-entry"},
                          {"--out"}));
   CHECK(o.zoo.shaping_gamma == Approx(0.9f));
   CHECK(o.zoo.mpe.train.weights.progress_contrast == 0.25);
   CHECK(o.zoo.mpe.calibrated_progress == 0.8f);
   CHECK(o.zoo.mpe.calibrated_motions.empty());  // every motion
   CHECK(o.zoo.handover_starts == 0.5);
+  CHECK(o.zoo.mpe.selection.first_motion_entry);
   const rl::ExperimentOptions some = rl::experiment_options(rl::shared_options(
       {"--calibrated-progress", "1", "--calibrated-motions", "lift the grasped blue block, reach the blue block"}, {}));
   const auto schema = victor::schemas::paper_sim();
@@ -154,6 +156,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.mpe.train.weights.progress_contrast == 0);  // the paper's L_total
   CHECK(paper.zoo.mpe.calibrated_progress == 0);              // and WellPosedProgress{lambda_m}
   CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts
+  CHECK(!paper.zoo.mpe.selection.first_motion_entry);         // and motion* per frame, at any candidate
   CHECK(o.zoo.mpe.ensemble);
   CHECK(o.zoo.seed == 5);
   CHECK(o.zoo.mpe.train.seed == 5);

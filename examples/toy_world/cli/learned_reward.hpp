@@ -26,8 +26,8 @@
 namespace victor::toyworld {
 
 using LearnedMpe = MotionProgressModel<ConvEncoder<float>>;
-// Motion* through FilteredSelection, whose stickiness 0 (the default below) is the paper's per-frame argmax;
-// eval-reward --stickiness measures the filtered rule without retraining.
+// Motion* through FilteredSelection, whose stickiness 0 (LearnedRewardSettings::selection) is the paper's
+// per-frame argmax; eval-reward --stickiness measures the filtered rule without retraining.
 using LearnedEvaluator =
     MotionProgressEvaluator<LearnedMpe, HashTextEncoder, NegativeL2, WellPosedConfidence, WellPosedProgress, FilteredSelection>;
 using LearnedVictor = RewardModel<ClassifierStates<>, ExactMatch, LearnedEvaluator, Hierarchical>;

@@ -29,13 +29,21 @@ struct PerFrameSelection {
 // exp(S(m, l^mo_c) / temperature) (the likelihood the InfoNCE objective L_mcn trains), and motion* is the argmax
 // of the forward-filtered belief. The belief restarts, uniform, whenever the stage changes. Stickiness 0 is
 // the paper's per-frame argmax.
+//
+// Also beyond the paper, `first_motion_entry`: a stage's motions are done in their order (§4.1), so a stage is
+// entered at its first. motion* stays candidate 0 until the rule itself has picked candidate 0 once, then follows
+// the rule. The frame just after a stage change is one no motion video shows (the gripper is where the last
+// stage left it), and there the motion head can read the stage's last motion: a spike of the potential that the
+// policy loses again by moving on.
 struct FilteredSelection {
   float stickiness = 0.6f;
   float temperature = 1.0f;
+  bool first_motion_entry = false;
 
   struct state_type {
     StageIndex stage = -1;  // the stage the belief is over; -1 before the first frame
     std::vector<float> belief;
+    bool entered = false;  // with first_motion_entry: the rule has picked the stage's first motion
   };
 
   int operator()(std::span<const float> similarity, StageIndex stage, state_type& st) const {
@@ -46,6 +54,7 @@ struct FilteredSelection {
                     std::to_string(stickiness) + " and " + std::to_string(temperature));
       st.stage = stage;
       st.belief.assign(k, 1.0f / float(k));
+      st.entered = !first_motion_entry;
     }
     const float top = *std::max_element(similarity.begin(), similarity.end());
     const float anywhere = (1.0f - stickiness) / float(k);
@@ -57,7 +66,9 @@ struct FilteredSelection {
       total += st.belief[c];
     }
     for (float& b : st.belief) b /= total;
-    return int(std::max_element(st.belief.begin(), st.belief.end()) - st.belief.begin());
+    const int pick = int(std::max_element(st.belief.begin(), st.belief.end()) - st.belief.begin());
+    st.entered = st.entered || pick == 0;
+    return st.entered ? pick : 0;
   }
 };
 
