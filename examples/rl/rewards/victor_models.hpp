@@ -50,6 +50,10 @@ struct MpeSettings {
   MpeHeadConfig heads = single_frame_heads();
   HashTextEncoder text = tw::LearnedRewardSettings{}.text;
   MpeTrainConfig train = tw::LearnedRewardSettings{}.mpe;
+  // The paper's per-frame argmax. With first_motion_entry (--first-motion-entry) the expert video of "open the
+  // drawer then move the blue block to the drawer" lost its stage-change spike (0.94 at frame 19), yet PPO still
+  // failed that task on every seed, and the 11-task sum (3 seeds, video set 0) fell from 3.16 to 2.60 (issue 5's
+  // notes).
   FilteredSelection selection = tw::LearnedRewardSettings{}.selection;
   float lambda_c = tw::LearnedRewardSettings{}.lambda_c;
   // MPEs trained from different seeds, of which `victor` keeps the one whose progress best ranks held-out motion
@@ -68,8 +72,9 @@ struct MpeSettings {
   // blue block learned on both, but the sum over the 11 tasks (3 seeds) fell from 3.16 to 1.86 (issue 5's notes).
   float calibrated_progress = 0;
   // With calibrated_progress: the schema motions read on their range, the others by WellPosedProgress{lambda_m}
-  // (SelectedProgress). Empty: every motion. At 0.8 with the 6 block motions alone, the 11-task sum (3 seeds, one
-  // video set) was 3.36 against the paper's 3.16: pick the blue block 1.00 on every seed, the rest within a seed.
+  // (SelectedProgress). Empty: every motion. At 0.8 with the 6 block motions alone, the 11-task sum (3 seeds) was
+  // 3.36 against the paper's 3.16 on video set 0 (pick the blue block 1.00 on every seed), but 1.68 against 1.74
+  // on video set 4 (pick .28 against .29): not shown to help (issue 5's notes).
   std::vector<MotionId> calibrated_motions;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
