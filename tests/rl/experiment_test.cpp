@@ -132,8 +132,11 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
     for (std::string command : {"experiment --tasks all --rewards stage --seeds 1 --out /tmp/victor_rl_x", "demo"})
       CHECK(run_command(command + " " + std::string(name) + " not-a-number") == 2);
   }
-  for (auto name : rl::shared_switch_names) CHECK(rl::shared_options_usage.find(name) != std::string_view::npos);
-  CHECK(run_command("demo --mpe-ensemble 1") == 2);
+  for (auto name : rl::shared_switch_names) {  // a switch takes no value: a stray one is refused
+    INFO(name);
+    CHECK(rl::shared_options_usage.find(name) != std::string_view::npos);
+    CHECK(run_command("demo " + std::string(name) + " 1") == 2);
+  }
   CHECK(run_command("demo --tasks all") == 2);  // experiment's own options
   CHECK(run_command("demo --per-task 5") == 2);  // demo trains no reward on task videos
   const rl::ExperimentOptions o = rl::experiment_options(
