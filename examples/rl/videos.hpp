@@ -32,9 +32,11 @@ struct VideoSet {
   VideoSet(VideoSet&&) = default;
   VideoSet& operator=(VideoSet&&) = default;
 
-  void add(const tw::Rollout& r, MotionId label, const tw::Renderer& renderer, const tw::SchemaMap& map) {
+  void add(const tw::Rollout& r, MotionId label, const tw::Renderer& renderer, const tw::SchemaMap& map,
+           MotionId mimics = arbitrary_motion) {
     TrainingVideo v;
     v.motion = label;
+    v.mimics = mimics;
     for (const tw::World& w : r.frames) {
       frames.emplace_back();
       renderer.render(w, frames.back());
@@ -76,6 +78,26 @@ inline VideoSet arbitrary_videos(const Schema& schema, int count, int length, in
   for (int i = 0; i < count; ++i)
     set.add(tw::run_arbitrary(tw::Rng::derive(seed, std::uint64_t(i)), length), arbitrary_motion, renderer, map);
   return set;
+}
+
+// Beyond the paper (ZooSettings::decoys): appends to `set`, as arbitrary movement that mimics its motion
+// (TrainingVideo::mimics), `per_motion` decoys (toyworld::run_decoy) of every motion that has them, each of a
+// fresh expert video from a random start.
+inline void add_decoy_videos(VideoSet& set, const Schema& schema, int per_motion, int size, std::uint64_t seed) {
+  const tw::Renderer renderer(size, size);
+  const tw::SchemaMap map(schema);
+  for (int m = 0; m < tw::motion_count; ++m) {
+    const auto motion = tw::Motion(m);
+    if (!tw::has_decoy(motion)) continue;
+    int made = 0;
+    for (std::uint64_t attempt = 0; made < per_motion && attempt < std::uint64_t(per_motion) * 4; ++attempt) {
+      const std::uint64_t s = tw::Rng::derive(seed, std::uint64_t(m) * 100000 + attempt);
+      const tw::Rollout r = tw::run_motion(tw::random_start(motion, s), motion, s + 1);
+      if (!r.success || r.frames.size() < 3) continue;
+      set.add(tw::run_decoy(r, motion, s + 2), arbitrary_motion, renderer, map, map.motion(motion));
+      ++made;
+    }
+  }
 }
 
 // `per_task` successful expert demonstrations of every task, labelled with the task index.

@@ -359,6 +359,42 @@ Rollout run_arbitrary(std::uint64_t seed, int length) {
   }
 }
 
+bool has_decoy(Motion m) {
+  switch (m) {
+    case M::push_drawer:
+    case M::pull_drawer:
+    case M::slide_box_forward:
+    case M::slide_box_backward:
+    case M::lift_block:
+    case M::move_block_over_drawer:
+    case M::move_block_over_table:
+    case M::place_block_in_drawer:
+    case M::place_block_on_table: return true;
+    default: return false;
+  }
+}
+
+Rollout run_decoy(const Rollout& video, Motion m, std::uint64_t seed) {
+  if (!has_decoy(m))
+    throw error("run_decoy: \"" + std::string(description(m)) + "\" moves no object, so it has no decoy");
+  if (video.frames.empty()) throw error("run_decoy: the video of \"" + std::string(description(m)) + "\" has no frame");
+  World w = video.frames.front();
+  if (object_of(m) == Object::blue_block) {  // teleporting would drop a held block where it is, maybe in the tray
+    WorldStates s = w.states();
+    s[Object::blue_block] = state::on_table;
+    w.reset(s, seed);
+  }
+  Rollout r;
+  for (const World& f : video.frames) {
+    w.teleport_gripper(f.gripper());
+    r.frames.push_back(w);
+  }
+  r.motion.assign(r.frames.size(), -1);
+  r.progress.assign(r.frames.size(), 0.f);
+  r.success = true;
+  return r;
+}
+
 std::vector<MisorderedCase> misordered_cases() {
   std::vector<MisorderedCase> out;
   for (int t = 0; t < task_count; ++t) {

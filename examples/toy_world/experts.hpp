@@ -74,6 +74,14 @@ Rollout run_task(int task, std::uint64_t seed, ExpertNoise noise = {});
 // light change), `length` commands long; retried internally until it achieves nothing.
 Rollout run_arbitrary(std::uint64_t seed, int length);
 
+// Beyond the paper, arbitrary movement that mimics a motion: a decoy of motion `m`'s `video` replays the video's
+// gripper path by teleport, the gripper open and holding nothing, while m's object stays put: the drawer or lid
+// where it was, the block at a random spot on the table (from `seed`). A model that reads where the gripper is,
+// and not what it holds, sees m; it is not m (motion -1). Only the motions that move an object have one
+// (has_decoy): a reach or a button press without its object would still be that motion.
+bool has_decoy(Motion m);
+Rollout run_decoy(const Rollout& video, Motion m, std::uint64_t seed);
+
 // Misordered videos: a later stage of a multi-stage task performed from the task's initial states
 // (e.g. "reach the blue block" for "open the light then open the drawer then reach the blue block").
 struct MisorderedCase {

@@ -4,6 +4,9 @@
 // telling apart motions that share frames.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <set>
+
 #include "learn_config.hpp"
 #include "synthetic_videos.hpp"
 #include "victor/encoders/hash_text_encoder.hpp"
@@ -279,6 +282,34 @@ TEST_CASE("the progress contrast adds L_pcn to the paper's batch and changes not
   CHECK(l1.mcn == l0.mcn);
   CHECK(l1.lfcn == l0.lfcn);
   CHECK(l1.total == Approx(l0.total + 0.5 * l1.pcn));
+}
+
+// TrainingVideo::mimics: a decoy's L_mcn negative is the motion it mimics; nothing else of the batch changes.
+TEST_CASE("an arbitrary video that mimics a motion takes that motion's text as its negative", "[learn][mpe]") {
+  const test::SyntheticVideos train(4, 4, 2);
+  const HashTextEncoder text{.width = 16};
+  const Matrix table = motion_text_table(*test::synthetic_schema(), text);
+  const auto cfg = small_config(3, 1);
+  auto step = [&](const std::vector<TrainingVideo>& arbitrary) {
+    Model model = make_model(3, text.dim());
+    return MpeTrainer(model, table, cfg).step(train.motion, arbitrary);
+  };
+  const auto paper = step(train.arbitrary);
+  std::vector<float> mcn;
+  for (MotionId m = 0; m < 4; ++m) {
+    std::vector<TrainingVideo> decoys = train.arbitrary;
+    for (auto& v : decoys) v.mimics = m;
+    const auto l = step(decoys);
+    CHECK(l.tcn == paper.tcn);  // the same triplets: only l^{≠b} of the arbitrary videos moves
+    CHECK(l.lfcn == paper.lfcn);
+    mcn.push_back(l.mcn);
+  }
+  // Every negative is motion m, so each m gives its own L_mcn, and at least one differs from the random draw.
+  CHECK(std::set<float>(mcn.begin(), mcn.end()).size() == 4);
+  CHECK(std::any_of(mcn.begin(), mcn.end(), [&](float x) { return x != paper.mcn; }));
+  std::vector<TrainingVideo> bad = train.arbitrary;
+  for (auto& v : bad) v.mimics = 9;
+  CHECK_THROWS_WITH(step(bad), Catch::Contains("mimics motion 9"));
 }
 
 TEST_CASE("the cosine schedule decays the learning rate to final_lr at the last step", "[learn][mpe]") {

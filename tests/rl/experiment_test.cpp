@@ -117,6 +117,7 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --per-task 2 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --calibrated-progress 1.5 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --handover-starts 2 --out /tmp/victor_rl_x") == 2);
+  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --decoys -1 --out /tmp/victor_rl_x") == 2);
   // --calibrated-motions: only with --calibrated-progress, with a motion, and each a motion of the schema.
   const std::string stage = "experiment --tasks all --rewards stage --seeds 1 --out /tmp/victor_rl_x ";
   CHECK(run_command(stage + "--calibrated-motions \"reach the blue block\"") == 2);
@@ -142,13 +143,14 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   const rl::ExperimentOptions o = rl::experiment_options(
       rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
                           "--progress-contrast", "0.25", "--calibrated-progress", "0.8", "--handover-starts", "0.5",
-                          "--first-motion-entry"},
+                          "--decoys", "12", "--first-motion-entry"},
                          {"--out"}));
   CHECK(o.zoo.shaping_gamma == Approx(0.9f));
   CHECK(o.zoo.mpe.train.weights.progress_contrast == 0.25);
   CHECK(o.zoo.mpe.calibrated_progress == 0.8f);
   CHECK(o.zoo.mpe.calibrated_motions.empty());  // every motion
   CHECK(o.zoo.handover_starts == 0.5);
+  CHECK(o.zoo.decoys == 12);
   CHECK(o.zoo.mpe.selection.first_motion_entry);
   const rl::ExperimentOptions some = rl::experiment_options(rl::shared_options(
       {"--calibrated-progress", "1", "--calibrated-motions", "lift the grasped blue block, reach the blue block"}, {}));
@@ -159,6 +161,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.mpe.train.weights.progress_contrast == 0);  // the paper's L_total
   CHECK(paper.zoo.mpe.calibrated_progress == 0);              // and WellPosedProgress{lambda_m}
   CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts
+  CHECK(paper.zoo.decoys == 0);                               // and the arbitrary videos alone as l^n
   CHECK(!paper.zoo.mpe.selection.first_motion_entry);         // and motion* per frame, at any candidate
   CHECK(o.zoo.mpe.ensemble);
   CHECK(o.zoo.seed == 5);
@@ -254,6 +257,38 @@ TEST_CASE("a handover share of motion videos starts where another object's stage
   CHECK(moved >= 55);      // share 1 starts (nearly) every video elsewhere: a few motions start at their holder
   CHECK(from_paper >= 15);  // share 0.5, about half of each
   CHECK(from_paper <= 45);
+}
+
+// ZooSettings::decoys: add_decoy_videos appends decoys of the 9 motions that move an object, as arbitrary movement.
+TEST_CASE("decoy videos join the arbitrary videos, of every motion that moves an object", "[experiment]") {
+  const auto schema = victor::schemas::paper_sim();
+  rl::VideoSet set = rl::arbitrary_videos(*schema, 3, 5, 16, 2);
+  rl::add_decoy_videos(set, *schema, 2, 16, 4);
+  REQUIRE(set.videos.size() == 3 + 9 * 2);
+  const tw::SchemaMap map(*schema);
+  std::set<victor::MotionId> mimicked;
+  for (std::size_t i = 0; i < set.videos.size(); ++i) {
+    const auto& v = set.videos[i];
+    CHECK(v.motion == victor::arbitrary_motion);
+    CHECK(v.frames.size() >= 3);
+    for (const auto& st : v.states) CHECK(st == v.states.front());  // no object moves
+    if (i < 3) CHECK(v.mimics == victor::arbitrary_motion);         // the paper's arbitrary videos mimic nothing
+    else mimicked.insert(v.mimics);
+  }
+  std::set<victor::MotionId> expected;
+  for (int m = 0; m < tw::motion_count; ++m)
+    if (tw::has_decoy(tw::Motion(m))) expected.insert(map.motion(tw::Motion(m)));
+  CHECK(mimicked == expected);  // each decoy names the motion whose path it retraces
+  // Decoys of one motion differ (fresh videos and block spots), and the set is seeded.
+  auto same = [](const victor::TrainingVideo& a, const victor::TrainingVideo& b) {
+    const victor::ImageView x = a.frames.back(), y = b.frames.back();
+    return std::equal(x.data, x.data + x.row_stride() * x.height, y.data);
+  };
+  CHECK_FALSE(same(set.videos[3], set.videos[4]));
+  rl::VideoSet again;
+  rl::add_decoy_videos(again, *schema, 2, 16, 4);
+  REQUIRE(again.videos.size() == 9 * 2);
+  for (std::size_t i = 0; i < again.videos.size(); ++i) CHECK(same(again.videos[i], set.videos[3 + i]));
 }
 
 // MpeSettings::calibrated_progress: the same MPE, with each motion's progress read on its own training range

@@ -2,6 +2,7 @@
 // rollouts, arbitrary movements and misordered videos.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <string>
 
 #include "experts.hpp"
@@ -50,6 +51,52 @@ TEST_CASE("every motion can start where another object's stage has just ended", 
   }
   CHECK(at_holder >= 15);
   CHECK(random_at_holder <= 5);
+}
+
+// run_decoy: the open gripper retraces a motion video's path, holding nothing, and no object moves.
+TEST_CASE("a decoy retraces a motion's gripper path while its object stays put", "[toyworld][experts]") {
+  int decoys = 0;
+  for (int m = 0; m < motion_count; ++m) {
+    const Motion motion = Motion(m);
+    INFO(description(motion));
+    const Rollout video = run_motion(random_start(motion, 61 + std::uint64_t(m)), motion, 7);
+    REQUIRE(video.success);
+    if (!has_decoy(motion)) {
+      CHECK_THROWS_WITH(run_decoy(video, motion, 1), Catch::Contains("moves no object"));
+      continue;
+    }
+    ++decoys;
+    const World &first = video.frames.front(), &last = video.frames.back();
+    const double moved = object_of(motion) == Object::blue_block ? (last.block() - first.block()).max_abs()
+                         : object_of(motion) == Object::drawer   ? std::abs(last.drawer_opening() - first.drawer_opening())
+                                                                 : std::abs(last.lid_opening() - first.lid_opening());
+    CHECK(moved > 0.01);  // the motion itself moves its object...
+    const Rollout d = run_decoy(video, motion, 5);
+    REQUIRE(d.frames.size() == video.frames.size());
+    CHECK(d.motion == std::vector<int>(d.frames.size(), -1));
+    CHECK(d.progress == std::vector<float>(d.frames.size(), 0.f));
+    for (std::size_t t = 0; t < d.frames.size(); ++t) {
+      const World& w = d.frames[t];
+      CHECK((w.gripper() - video.frames[t].gripper()).max_abs() == 0);
+      CHECK_FALSE(w.gripper_closed());
+      CHECK_FALSE(w.holding());
+      CHECK(w.states() == d.frames.front().states());  // ...the decoy moves none
+      CHECK(w.drawer_opening() == d.frames.front().drawer_opening());
+      CHECK(w.lid_opening() == d.frames.front().lid_opening());
+      CHECK((w.block() - d.frames.front().block()).max_abs() == 0);
+    }
+    if (object_of(motion) == Object::blue_block) {
+      CHECK(d.frames.front().block_support() == state::on_table);
+      const Rollout again = run_decoy(video, motion, 5), other = run_decoy(video, motion, 6);
+      CHECK((again.frames.front().block() - d.frames.front().block()).max_abs() == 0);  // seeded
+      CHECK((other.frames.front().block() - d.frames.front().block()).max_abs() > 0);
+    } else {
+      CHECK(d.frames.front().drawer_opening() == first.drawer_opening());  // where the video began
+      CHECK(d.frames.front().lid_opening() == first.lid_opening());
+    }
+  }
+  CHECK(decoys == 9);  // 4 drawer and box motions, lift, and the 2 moves and 2 places of the block
+  CHECK_THROWS_WITH(run_decoy(Rollout{}, Motion::lift_block, 1), Catch::Contains("has no frame"));
 }
 
 TEST_CASE("a motion that cannot start is refused", "[toyworld][experts]") {

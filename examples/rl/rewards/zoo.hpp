@@ -36,6 +36,13 @@ struct ZooSettings {
   int per_task = 150;    // full-length videos per task (the paper's 150)
   int arbitrary = 150;   // arbitrary-movement videos, the negatives of L_mcn
   int arbitrary_length = 20;
+  // Beyond the paper: decoys per motion that moves an object (add_decoy_videos), joining the arbitrary videos.
+  // With 0, the paper's, the trained policy of "open the drawer then move the blue block to the drawer" parked the
+  // empty gripper low over the open tray, where the motion head read "place the blue block down to the drawer" and
+  // the potential was 0.92 of the task's. Off: 17 cut that reading from about half of the policy's frames after the
+  // drawer to a tenth, but the policy then stalled at the handle or by the block, and the 11-task sum (3 PPO
+  // seeds, video set 0) fell from 3.16 to 2.77 (issue 5's notes).
+  int decoys = 0;
   int frame = 64;        // frames are rendered at frame x frame (the MPE's input size)
   double validation_share = 0.2;  // held-out motion videos per motion, as a share of per_motion (at least 2)
   // Beyond the paper: the share of motion videos (training and held-out) that start where another object's stage
@@ -77,7 +84,10 @@ class RewardZoo {
       validation_ = motion_videos(*schemas::paper_sim(), held_out, s.frame, tw::Rng::derive(s.seed * 3 + 1, 1),
                                   s.handover_starts);
     }
-    if (victor || wants("victor-task")) arbitrary_ = arbitrary_videos(*schemas::paper_sim(), s.arbitrary, s.arbitrary_length, s.frame, s.seed * 3 + 2);
+    if (victor || wants("victor-task")) {
+      arbitrary_ = arbitrary_videos(*schemas::paper_sim(), s.arbitrary, s.arbitrary_length, s.frame, s.seed * 3 + 2);
+      if (s.decoys > 0) add_decoy_videos(arbitrary_, *schemas::paper_sim(), s.decoys, s.frame, tw::Rng::derive(s.seed * 3 + 2, 1));
+    }
     if (tasks) {
       say(log, "making full-length task videos (" + std::to_string(s.per_task) + " per task) ...");
       tasks_ = task_videos(*schemas::paper_sim(), s.per_task, s.frame, s.seed * 3 + 3);

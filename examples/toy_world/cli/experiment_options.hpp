@@ -22,14 +22,14 @@ struct ExperimentOptions {
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
 // options joined with these (shared_options), so that none can be missing from one command's list. The number of
 // task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
-inline constexpr std::array<std::string_view, 13> shared_option_names = {
+inline constexpr std::array<std::string_view, 14> shared_option_names = {
     "--steps-scale",     "--threads",           "--envs",          "--eval-episodes",     "--per-motion",
-    "--handover-starts", "--reward-steps",      "--mpe-candidates", "--shaping-gamma",    "--progress-contrast",
-    "--calibrated-progress", "--calibrated-motions", "--seed"};
+    "--handover-starts", "--decoys",            "--reward-steps",  "--mpe-candidates",    "--shaping-gamma",
+    "--progress-contrast", "--calibrated-progress", "--calibrated-motions", "--seed"};
 inline constexpr std::array<std::string_view, 2> shared_switch_names = {"--mpe-ensemble", "--first-motion-entry"};
 inline constexpr std::string_view shared_options_usage =
     "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--per-motion N] [--handover-starts Q] "
-    "[--reward-steps N] "
+    "[--decoys N] [--reward-steps N] "
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
     "[--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] [--first-motion-entry] [--seed S]";
 
@@ -48,6 +48,7 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   o.experiment.eval_episodes = a.number("--eval-episodes", 100, 1, 100000);
   o.zoo.per_motion = a.number("--per-motion", o.zoo.per_motion, 3, 10000);
   o.zoo.handover_starts = a.number("--handover-starts", o.zoo.handover_starts, 0.0, 1.0);
+  o.zoo.decoys = a.number("--decoys", o.zoo.decoys, 0, 10000);
   const long steps = a.number<long>("--reward-steps", o.zoo.mpe.train.steps, 1, 10000000);
   o.zoo.mpe.train.steps = o.zoo.liv.steps = o.zoo.lorel.steps = steps;
   o.zoo.mpe.candidates = a.number("--mpe-candidates", o.zoo.mpe.candidates, 1, 64);

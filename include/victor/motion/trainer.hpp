@@ -138,6 +138,12 @@ class MpeTrainer {
         const auto& near = rivals_[std::size_t(v.motion)];
         negative = near[rng.index(near.size())];
       }
+      if (!is_motion && v.mimics != arbitrary_motion) {  // drawn above all the same, so the stream stays the paper's
+        if (v.mimics < 0 || v.mimics >= motions)
+          throw shape_error("MpeTrainer: an arbitrary-movement video mimics motion " + std::to_string(v.mimics) +
+                            ", not a row of the text table (0.." + std::to_string(motions - 1) + ")");
+        negative = v.mimics;
+      }
       label.positive = is_motion ? v.motion : none;
       label.negative = negative;
       label.motion_video = is_motion;

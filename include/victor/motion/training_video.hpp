@@ -19,6 +19,10 @@ inline constexpr MotionId arbitrary_motion = -1;  // the label of an arbitrary-m
 struct TrainingVideo {
   std::vector<ImageView> frames;
   MotionId motion = arbitrary_motion;
+  // Beyond the paper: the motion an arbitrary-movement video imitates without doing it (a decoy: the gripper's
+  // path of a placing, with nothing held). Its L_mcn negative l^{≠b} is then that motion's text, not a random one,
+  // so the motion head learns that these frames are not that motion. arbitrary_motion: none, the paper's draw.
+  MotionId mimics = arbitrary_motion;
   std::vector<ObjectStates> states;  // per frame, for the object-state classifier (may be empty)
   std::vector<ObjectBoxes> boxes;    // per frame, ground-truth detector output (may be empty)
 };
