@@ -48,6 +48,20 @@ struct VideoSet {
   }
 };
 
+// Calls use(video, s) on up to `per_motion` successful expert videos of `motion` (3 frames or more), trying at most
+// 4 * per_motion seeds s drawn from `seed`; each video runs from start(s).
+template <class Start, class Use>
+void expert_motion_videos(tw::Motion motion, int per_motion, std::uint64_t seed, Start start, Use use) {
+  int made = 0;
+  for (std::uint64_t attempt = 0; made < per_motion && attempt < std::uint64_t(per_motion) * 4; ++attempt) {
+    const std::uint64_t s = tw::Rng::derive(seed, std::uint64_t(motion) * 100000 + attempt);
+    const tw::Rollout r = tw::run_motion(start(s), motion, s + 1);
+    if (!r.success || r.frames.size() < 3) continue;
+    use(r, s);
+    ++made;
+  }
+}
+
 // `per_motion` successful expert videos of every motion, each from a random valid start; a `handover` share of
 // them (drawn per video) starts where another object's stage has just ended (toyworld::handover_start).
 inline VideoSet motion_videos(const Schema& schema, int per_motion, int size, std::uint64_t seed,
@@ -57,16 +71,12 @@ inline VideoSet motion_videos(const Schema& schema, int per_motion, int size, st
   const tw::SchemaMap map(schema);
   for (int m = 0; m < tw::motion_count; ++m) {
     const auto motion = tw::Motion(m);
-    int made = 0;
-    for (std::uint64_t attempt = 0; made < per_motion && attempt < std::uint64_t(per_motion) * 4; ++attempt) {
-      const std::uint64_t s = tw::Rng::derive(seed, std::uint64_t(m) * 100000 + attempt);
+    auto start = [&](std::uint64_t s) {
       const bool after_other = handover > 0 && tw::Rng(tw::Rng::derive(s, 2)).uniform() < handover;
-      const tw::World start = after_other ? tw::handover_start(motion, s) : tw::random_start(motion, s);
-      const tw::Rollout r = tw::run_motion(start, motion, s + 1);
-      if (!r.success || r.frames.size() < 3) continue;
-      set.add(r, map.motion(motion), renderer, map);
-      ++made;
-    }
+      return after_other ? tw::handover_start(motion, s) : tw::random_start(motion, s);
+    };
+    expert_motion_videos(motion, per_motion, seed, start,
+                         [&](const tw::Rollout& r, std::uint64_t) { set.add(r, map.motion(motion), renderer, map); });
   }
   return set;
 }
@@ -89,14 +99,11 @@ inline void add_decoy_videos(VideoSet& set, const Schema& schema, int per_motion
   for (int m = 0; m < tw::motion_count; ++m) {
     const auto motion = tw::Motion(m);
     if (!tw::has_decoy(motion)) continue;
-    int made = 0;
-    for (std::uint64_t attempt = 0; made < per_motion && attempt < std::uint64_t(per_motion) * 4; ++attempt) {
-      const std::uint64_t s = tw::Rng::derive(seed, std::uint64_t(m) * 100000 + attempt);
-      const tw::Rollout r = tw::run_motion(tw::random_start(motion, s), motion, s + 1);
-      if (!r.success || r.frames.size() < 3) continue;
-      set.add(tw::run_decoy(r, motion, s + 2), arbitrary_motion, renderer, map, map.motion(motion));
-      ++made;
-    }
+    expert_motion_videos(
+        motion, per_motion, seed, [&](std::uint64_t s) { return tw::random_start(motion, s); },
+        [&](const tw::Rollout& r, std::uint64_t s) {
+          set.add(tw::run_decoy(r, motion, s + 2), arbitrary_motion, renderer, map, map.motion(motion));
+        });
   }
 }
 
