@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "rewards/oracle_watch.hpp"
 #include "rewards/zoo.hpp"
 #include "task_env.hpp"
 
@@ -37,6 +38,10 @@ struct RunResult {
   std::string reward;
   int seed = 0;
   double success = 0;                   // evaluation success rate
+  // The mean over the evaluation episodes of the potential of their last observation, scaled as RewardFunction says:
+  // by the reward's own reading, and by victor-oracle's (OracleWatch). The first well above the second: the
+  // policy learned to settle where the reward overrates the state.
+  double end_potential = 0, end_oracle_potential = 0;
   std::vector<long> curve_steps;        // after each PPO update
   std::vector<double> curve_success;    // success rate of the training episodes of that update
   long steps = 0;
@@ -44,7 +49,8 @@ struct RunResult {
 };
 
 // One PPO run: train on the task with the reward, then evaluate the sampled policy on
-// `eval_episodes` fresh episodes (success judged by the task's own predicate).
+// `eval_episodes` fresh episodes (success judged by the task's own predicate), reading where they end by
+// the reward and by the oracle.
 inline RunResult run_policy_learning(int task, const std::string& reward, int seed, const RewardZoo& zoo,
                                      const ExperimentSettings& s,
                                      const std::function<void(const PpoProgress&, long budget)>& on_update = {}) {
@@ -65,8 +71,12 @@ inline RunResult run_policy_learning(int task, const std::string& reward, int se
   TaskEnvConfig eval_config = env_config;
   eval_config.envs = std::size_t(s.eval_episodes);
   eval_config.seed = env_config.seed + 0x5EED;
-  TaskEnv eval(eval_config, std::make_shared<SparseReward>());
-  r.success = ppo.evaluate(eval, false);
+  auto watch = std::make_shared<OracleWatch>(zoo.make(reward, task), zoo.make("victor-oracle", task));
+  TaskEnv eval(eval_config, watch);
+  r.success = ppo.evaluate(eval, false, [&](std::size_t i) {
+    r.end_potential += double(eval.potentials()[i]) / double(eval.size());
+    r.end_oracle_potential += double(watch->oracle_potentials()[i]) / double(eval.size());
+  });
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
@@ -124,10 +134,11 @@ inline std::vector<RunResult> run_experiment(const std::vector<int>& tasks, cons
   return results;
 }
 
-// results[task][reward] over seeds.
-inline std::map<int, std::map<std::string, Summary>> summarise(const std::vector<RunResult>& runs) {
+// results[task][reward]: one outcome of the runs (their success rate unless told) over seeds.
+inline std::map<int, std::map<std::string, Summary>> summarise(const std::vector<RunResult>& runs,
+                                                               double RunResult::*outcome = &RunResult::success) {
   std::map<int, std::map<std::string, std::vector<std::pair<int, double>>>> by;
-  for (const auto& r : runs) by[r.task][r.reward].push_back({r.seed, r.success});
+  for (const auto& r : runs) by[r.task][r.reward].push_back({r.seed, r.*outcome});
   std::map<int, std::map<std::string, Summary>> out;
   for (auto& [t, rewards] : by)
     for (auto& [name, xs] : rewards) {

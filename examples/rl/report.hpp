@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -20,11 +21,30 @@ namespace victor::rl {
 
 using Results = std::map<int, std::map<std::string, Summary>>;
 
-inline void write_results_json(const std::filesystem::path& path, const Results& results) {
+// Per task and reward over seeds: the success rate (the paper's tables) and where the evaluation episodes end
+// (RunResult::end_potential and end_oracle_potential).
+struct Outcomes {
+  Results success, end_potential, end_oracle_potential;
+};
+
+inline Outcomes outcomes(const std::vector<RunResult>& runs) {
+  return {summarise(runs), summarise(runs, &RunResult::end_potential), summarise(runs, &RunResult::end_oracle_potential)};
+}
+
+// {task: {reward: {"mean", "std", "per_seed"}}} of the success rates, each reward's entry also holding the same
+// three of "end_potential" and "end_oracle_potential".
+inline void write_results_json(const std::filesystem::path& path, const Outcomes& o) {
+  auto summary = [](const Summary& s) {
+    return nlohmann::ordered_json{{"mean", s.mean}, {"std", s.std}, {"per_seed", s.per_seed}};
+  };
   nlohmann::ordered_json j = nlohmann::ordered_json::object();
-  for (const auto& [task, rewards] : results) {
+  for (const auto& [task, rewards] : o.success) {
     auto& t = j[std::string(tw::task_names[std::size_t(task)])];
-    for (const auto& [name, s] : rewards) t[name] = {{"mean", s.mean}, {"std", s.std}, {"per_seed", s.per_seed}};
+    for (const auto& [name, s] : rewards) {
+      t[name] = summary(s);
+      t[name]["end_potential"] = summary(o.end_potential.at(task).at(name));
+      t[name]["end_oracle_potential"] = summary(o.end_oracle_potential.at(task).at(name));
+    }
   }
   std::ofstream out(path);
   out << j.dump(2) << "\n";
@@ -43,9 +63,11 @@ inline std::string percent(const Results& r, int task, const std::string& reward
   return buf;
 }
 
-// A table with the given tasks as columns and rewards as rows, omitting what was not run.
+// A table with the given tasks as columns and rewards as rows, omitting what was not run; a cell is `cell`'s
+// text of its task and reward, the success rate unless told.
 inline void table(std::string& md, const Results& r, const std::string& caption, const std::vector<int>& tasks,
-                  const std::vector<std::pair<std::string, std::string>>& rows, const std::vector<std::string>& header_rows) {
+                  const std::vector<std::pair<std::string, std::string>>& rows, const std::vector<std::string>& header_rows,
+                  const std::function<std::string(int, const std::string&)>& cell = {}) {
   std::vector<int> cols;
   for (int t : tasks)
     if (r.count(t)) cols.push_back(t);
@@ -72,7 +94,7 @@ inline void table(std::string& md, const Results& r, const std::string& caption,
     for (int t : cols) any = any || r.at(t).count(reward);
     if (!any) continue;
     md += "| " + label + " |";
-    for (int t : cols) md += " " + percent(r, t, reward) + " |";
+    for (int t : cols) md += " " + (cell && r.at(t).count(reward) ? cell(t, reward) : percent(r, t, reward)) + " |";
     md += "\n";
   }
   md += "\n";
@@ -80,8 +102,10 @@ inline void table(std::string& md, const Results& r, const std::string& caption,
 
 }  // namespace detail
 
-// Tables 1 (one stage, more motions), 2 (more stages), 3 (ablation) and every task × reward run.
-inline void write_tables_markdown(const std::filesystem::path& path, const Results& r, const std::string& command) {
+// Tables 1 (one stage, more motions), 2 (more stages), 3 (ablation), every task × reward run, and where the
+// evaluation episodes of every run end.
+inline void write_tables_markdown(const std::filesystem::path& path, const Outcomes& o, const std::string& command) {
+  const Results& r = o.success;
   std::string md = "# Success rates (mean ± std over seeds)\n\nProduced by: `" + command + "`\n\n";
   const std::vector<std::pair<std::string, std::string>> t1 = {
       {"sparse", "Sparse"}, {"liv", "LIV"}, {"lorel", "LOReL"}, {"victor-task", "VICtoR (task)"}, {"victor", "**VICtoR**"},
@@ -106,6 +130,16 @@ inline void write_tables_markdown(const std::filesystem::path& path, const Resul
   std::vector<std::pair<std::string, std::string>> every;
   for (const auto& n : reward_names()) every.push_back({n, n});
   detail::table(md, r, "Every task and reward that was run", all, every, {"Task", "#stages", "#motions"});
+  detail::table(md, r, "Where the evaluation episodes end: potential by the reward / by the oracle", all, every,
+                {"Task", "#stages", "#motions"}, [&](int t, const std::string& reward) {
+                  char buf[32];
+                  std::snprintf(buf, sizeof buf, "%.2f / %.2f", o.end_potential.at(t).at(reward).mean,
+                                o.end_oracle_potential.at(t).at(reward).mean);
+                  return std::string(buf);
+                });
+  md += "The potential of the episodes' last observation (0 at the start of the task, 1 when done; mean over episodes, "
+        "then over seeds), read by the reward itself and by victor-oracle. The first well above the second: the policy "
+        "settles where the reward overrates the state.\n";
   std::ofstream out(path);
   out << md;
   if (!out) throw io_error("cannot write '" + path.string() + "'");

@@ -1,5 +1,6 @@
 // Tests for `victor-toyworld experiment` and its pieces: a tiny configuration runs end to end and
-// writes results.json in the documented shape, the tables and valid, non-trivial PNG figures; the zoo
+// writes results.json in the documented shape (with where the evaluation episodes end, by the reward and by the
+// oracle), the tables and valid, non-trivial PNG figures; the zoo
 // keeps the best of several MPE candidates, or averages them; bad command lines give exit code 2, an unknown task or
 // reward exit code 1.
 #include <catch2/catch.hpp>
@@ -82,6 +83,19 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
       }
       CHECK(double(s["mean"]) == Approx(mean));
       CHECK(double(s["std"]) >= 0);
+      // Where the evaluation episodes end (OracleWatch), by the reward and by the oracle, per seed. The baselines'
+      // potentials span [0, 1] along their demonstrations only; the oracle's spans it everywhere.
+      INFO(task << ", " << reward);
+      REQUIRE(s["end_potential"]["per_seed"].size() == 2);
+      REQUIRE(s["end_oracle_potential"]["per_seed"].size() == 2);
+      for (double x : s["end_oracle_potential"]["per_seed"]) CHECK((x >= 0 && x <= 1));
+      for (int k = 0; k < 2; ++k) {
+        const double succeeded = s["per_seed"][k], own = s["end_potential"]["per_seed"][k],
+                     oracle = s["end_oracle_potential"]["per_seed"][k];
+        CHECK(oracle >= succeeded - 1e-9);  // a successful episode ends at the oracle's 1
+        if (reward == "sparse") CHECK(own == Approx(succeeded));  // its potential is the success itself
+        if (reward == "victor-oracle") CHECK(own == oracle);      // the same reading twice
+      }
     }
   }
   std::ifstream tables(out / "tables.md");
@@ -90,6 +104,7 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   CHECK(md.find("Table 2") != std::string::npos);
   CHECK(md.find("| **VICtoR** |") != std::string::npos);
   CHECK(md.find("| VICtoR, oracle MPE (ceiling) |") != std::string::npos);
+  CHECK(md.find("### Where the evaluation episodes end: potential by the reward / by the oracle") != std::string::npos);
 
   for (const char* png : {"learning_curves.png", "potential_tasks.png", "potential_misordered.png",
                           "potential_correct_incorrect.png"}) {
@@ -395,6 +410,27 @@ TEST_CASE("MeanReward gives the mean reward and potential of its members and wha
     CHECK(potential[i] == Approx(0.5));
   }
   CHECK_THROWS_WITH(rl::MeanReward({}), Catch::Contains("no member"));
+}
+
+TEST_CASE("OracleWatch gives its reward's reward and potential unchanged and the oracle's potential beside them",
+          "[experiment]") {
+  auto own = std::make_shared<ConstantReward>(0.5f, 0.25f, true, false);
+  auto oracle = std::make_shared<ConstantReward>(-1.f, 0.75f, false, true);
+  rl::OracleWatch watch(own, oracle);
+  CHECK(watch.needs_frames());  // the reward's needs
+  CHECK(watch.needs_motion());  // and the oracle's annotation
+  watch.begin(2);
+  watch.reset(1, victor::Observation{});
+  CHECK(own->envs == 2);
+  CHECK(oracle->last_reset == 1);
+  const std::vector<victor::Observation> obs(2);
+  std::vector<float> reward(2, 9.f), potential(2, 9.f);
+  watch.step(obs, reward, potential);
+  CHECK(reward == std::vector<float>{0.5f, 0.5f});
+  CHECK(potential == std::vector<float>{0.25f, 0.25f});
+  CHECK(std::vector<float>(watch.oracle_potentials().begin(), watch.oracle_potentials().end()) ==
+        std::vector<float>{0.75f, 0.75f});
+  CHECK_THROWS_WITH(rl::OracleWatch(nullptr, oracle), Catch::Contains("required"));
 }
 
 TEST_CASE("the Table 8 budgets and the reward names are those of the paper", "[experiment]") {

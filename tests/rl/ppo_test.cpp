@@ -1,5 +1,5 @@
 // Tests for PPO on the toy world: it learns "reach the blue block" from a dense ground-truth reward
-// within a bounded budget, and a seed reproduces a run exactly.
+// within a bounded budget, a seed reproduces a run exactly, and evaluation reports every episode's end.
 #include <catch2/catch.hpp>
 
 #include <memory>
@@ -82,4 +82,18 @@ TEST_CASE("an untrained policy rarely reaches the block by chance", "[ppo]") {
   // The bar above must be earned: a random policy is far below it within the same horizon.
   const ReachRun untrained = train_reach(7, 0);
   CHECK(untrained.success < 0.5);
+}
+
+TEST_CASE("evaluation reports the end of every environment's one episode, while its last step is readable", "[ppo]") {
+  const int reach = tw::task_index("reach the blue block");
+  rl::TaskEnv eval({.task = reach, .envs = 40, .horizon = 60, .seed = 3}, std::make_shared<rl::SparseReward>());
+  rl::Ppo ppo(rl::PpoConfig{}, eval.obs_dim(), eval.actions(), 3);
+  std::vector<int> ends(eval.size(), 0);
+  double ended_successes = 0;
+  const double success = ppo.evaluate(eval, false, [&](std::size_t i) {
+    ++ends[i];
+    ended_successes += eval.potentials()[i];  // the sparse potential: 1 on the step that succeeds, else 0
+  });
+  CHECK(ends == std::vector<int>(eval.size(), 1));
+  CHECK(ended_successes / double(eval.size()) == Approx(success));
 }

@@ -140,8 +140,10 @@ class Ppo {
 
   // Success rate of the first episode of every environment of `env` (one episode each, so long and
   // short episodes weigh the same). Greedy takes the most likely action, otherwise it is sampled.
+  // `on_end(i)` runs once per environment, on the step that ends its episode, while `env` still holds
+  // what that step read (TaskEnv::potentials: the potential of the episode's last observation).
   template <VecEnv E>
-  double evaluate(E& env, bool greedy) {
+  double evaluate(E& env, bool greedy, const std::function<void(std::size_t)>& on_end = {}) {
     const auto n = env.size();
     Mat<float> obs, probs, log_probs;
     env.reset(obs);
@@ -166,6 +168,7 @@ class Ppo {
           finished[i] = 1;
           ++finished_count;
           successes += step.success[i];
+          if (on_end) on_end(i);
         }
       obs = step.obs;
     }

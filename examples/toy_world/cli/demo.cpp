@@ -67,6 +67,8 @@ int run(const std::vector<std::string>& argv) {
   std::printf("success rate with victor: %.2f\n", runs[0].success);
   std::printf("success rate with sparse: %.2f\n", runs[1].success);
   std::printf("success rate with victor-oracle (the ceiling of a perfect MPE): %.2f\n", runs[2].success);
+  std::printf("victor's evaluation episodes end at potential %.2f by the victor reward and %.2f by the oracle (1 = done)\n",
+              runs[0].end_potential, runs[0].end_oracle_potential);
   std::printf("figures: %s, %s (%.0f s in all)\n", (out / "potential.png").string().c_str(),
               (out / "learning_curves.png").string().c_str(), elapsed());
   return 0;

@@ -38,7 +38,7 @@ int run(const std::vector<std::string>& argv) {
                rewards.size(), seeds, options.experiment.threads, options.experiment.steps_scale);
   const rl::RewardZoo zoo(options.zoo, rewards, &std::cerr);
   const auto runs = rl::run_experiment(tasks, rewards, seeds, zoo, options.experiment, stderr);
-  const auto results = rl::summarise(runs);
+  const rl::Outcomes results = rl::outcomes(runs);
 
   std::string command = "victor-toyworld experiment";
   for (const auto& s : argv) command += " " + (s.find(' ') != std::string::npos ? "\"" + s + "\"" : s);
