@@ -27,7 +27,13 @@ inline long table8_budget(int task) {
 
 struct ExperimentSettings {
   double steps_scale = 1.0;
-  std::size_t envs = 16;
+  // Environments stepped together; each PPO update takes envs * PpoConfig::steps_per_env steps, so fewer
+  // environments update the policy more often within a Table 8 budget. 8 rather than 16 (3 PPO seeds): victor's
+  // summed mean success over the 11 tasks rose from 3.16 to 4.28 on video set 0 (reach, pick, move, the box and
+  // the drawer at 0.95-1.00 on 2-3 seeds each) and from 1.74 to 2.02 on video set 4 (reach 0.49 to 0.97, pick
+  // 0.29 to 0.07), victor-oracle's from 9.92 to 10.33. With 4 the drawer failed on every seed of set 0 (issue 5's
+  // notes).
+  std::size_t envs = 8;
   int eval_episodes = 100;
   PpoConfig ppo;
   int threads = 2;
