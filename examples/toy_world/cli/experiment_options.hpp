@@ -42,10 +42,10 @@ inline toyworld::cli::Args shared_options(const std::vector<std::string>& argv, 
 inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   ExperimentOptions o;
   const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
-  o.experiment.steps_scale = a.number("--steps-scale", 1.0, 1e-4, 100.0);  // Table 8's budgets
+  o.experiment.steps_scale = a.number("--steps-scale", o.experiment.steps_scale, 1e-4, 100.0);  // Table 8's budgets
   o.experiment.threads = a.number("--threads", cores, 1, 256);
-  o.experiment.envs = std::size_t(a.number("--envs", o.experiment.envs, std::size_t(1), std::size_t(1024)));
-  o.experiment.eval_episodes = a.number("--eval-episodes", 100, 1, 100000);
+  o.experiment.envs = a.number("--envs", o.experiment.envs, std::size_t(1), std::size_t(1024));
+  o.experiment.eval_episodes = a.number("--eval-episodes", o.experiment.eval_episodes, 1, 100000);
   o.zoo.per_motion = a.number("--per-motion", o.zoo.per_motion, 3, 10000);
   o.zoo.handover_starts = a.number("--handover-starts", o.zoo.handover_starts, 0.0, 1.0);
   o.zoo.decoys = a.number("--decoys", o.zoo.decoys, 0, 10000);
