@@ -133,6 +133,12 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --calibrated-progress 1.5 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --handover-starts 2 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --decoys -1 --out /tmp/victor_rl_x") == 2);
+  // Out of range: no environment, a negative count, PPO settings that cannot train.
+  for (const char* bad : {"--envs 0", "--envs -1", "--ppo-lr 0", "--ppo-entropy -0.1", "--ppo-epochs 0",
+                          "--ppo-rollout 0", "--ppo-minibatch 0"}) {
+    INFO(bad);
+    CHECK(run_command(std::string("experiment --tasks all --rewards stage --seeds 1 --out /tmp/victor_rl_x ") + bad) == 2);
+  }
   // --calibrated-motions: only with --calibrated-progress, with a motion, and each a motion of the schema.
   const std::string stage = "experiment --tasks all --rewards stage --seeds 1 --out /tmp/victor_rl_x ";
   CHECK(run_command(stage + "--calibrated-motions \"reach the blue block\"") == 2);
@@ -158,8 +164,15 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   const rl::ExperimentOptions o = rl::experiment_options(
       rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
                           "--progress-contrast", "0.25", "--calibrated-progress", "0.8", "--handover-starts", "0.5",
-                          "--decoys", "12", "--first-motion-entry"},
+                          "--decoys", "12", "--first-motion-entry", "--envs", "3", "--ppo-lr", "1e-4",
+                          "--ppo-entropy", "0.05", "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32"},
                          {"--out"}));
+  CHECK(o.experiment.envs == 3);
+  CHECK(o.experiment.ppo.lr == 1e-4);
+  CHECK(o.experiment.ppo.entropy == 0.05);
+  CHECK(o.experiment.ppo.epochs == 4);
+  CHECK(o.experiment.ppo.steps_per_env == 64);
+  CHECK(o.experiment.ppo.minibatch == 32);
   CHECK(o.zoo.shaping_gamma == Approx(0.9f));
   CHECK(o.zoo.mpe.train.weights.progress_contrast == 0.25);
   CHECK(o.zoo.mpe.calibrated_progress == 0.8f);
@@ -178,6 +191,9 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts
   CHECK(paper.zoo.decoys == 0);                               // and the arbitrary videos alone as l^n
   CHECK(!paper.zoo.mpe.selection.first_motion_entry);         // and motion* per frame, at any candidate
+  CHECK(paper.experiment.ppo.lr == 3e-3);                       // Table 12's learning rate
+  CHECK(paper.experiment.ppo.epochs == rl::PpoConfig{}.epochs);  // and PpoConfig's own defaults
+  CHECK(paper.experiment.envs == rl::ExperimentSettings{}.envs);
   CHECK(o.zoo.mpe.ensemble);
   CHECK(o.zoo.seed == 5);
   CHECK(o.zoo.mpe.train.seed == 5);

@@ -82,7 +82,8 @@ std::vector<StepInfo> score_episode(const LearnedVictor& model, const TaskKnowle
 }
 
 int run(const std::vector<std::string>& argv) {
-  const cli::Args args(argv, {"--data", "--model", "--split", "--hold-margin", "--stickiness", "--lambda-c"});
+  const cli::Args args(argv, {"--data", "--model", "--split", "--hold-margin", "--stickiness", "--lambda-c"},
+                       {"--first-motion-entry"});
   const std::filesystem::path data_dir = args.required("--data"), model_path = args.required("--model");
   const std::string split = args.get("--split").value_or("validation");
   if (split != "validation" && split != "train")
@@ -94,6 +95,7 @@ int run(const std::vector<std::string>& argv) {
     learned.hold_margins.assign(learned.hold_margins.size(), args.number<float>("--hold-margin", 0.f, 0.f, 1e6f));
   learned.selection.stickiness = args.number<float>("--stickiness", learned.selection.stickiness, 0.f, 0.999f);
   learned.lambda_c = args.number<float>("--lambda-c", learned.lambda_c, 0.f, 1.f);
+  learned.selection.first_motion_entry = args.flag("--first-motion-entry");
   const LearnedVictor model = learned.reward_model();
   const DatasetReader val(data_dir, split == "train" ? Split::train : Split::validation);
 
@@ -249,6 +251,7 @@ int run(const std::vector<std::string>& argv) {
       {"state_hold_margins", learned.hold_margins},
       {"context_lag", learned.mpe.context_lag()},
       {"stickiness", learned.selection.stickiness},
+      {"first_motion_entry", learned.selection.first_motion_entry},
       {"lambda_c", learned.lambda_c},
       {"lambda_m", learned.lambda_m}};
   std::printf("%s\n", result.dump().c_str());
@@ -260,5 +263,5 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward", "measure a trained reward model on the validation split (JSON)",
                                       "--data DIR --model MODEL.safetensors [--split validation|train] [--hold-margin M] "
-                                      "[--stickiness S] [--lambda-c C]",
+                                      "[--stickiness S] [--lambda-c C] [--first-motion-entry]",
                                       victor::toyworld::run});
