@@ -108,6 +108,16 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   // train-reward chooses lambda_m from its model's progress range (choose_lambda_m), not Table 14's 36.
   CHECK(double(j["lambda_m"]) > 0);
   CHECK(double(j["lambda_m"]) != Approx(36.0));
+  // ... from the progress range it stores: lambda_m is the largest mean start distance over the motions.
+  REQUIRE(j["progress_range"].is_object());
+  double widest = 0;
+  for (const auto& [motion, r] : j["progress_range"].items()) {
+    INFO(motion);
+    if (int(r["videos"]) == 0) continue;
+    CHECK(double(r["end"]) >= 0);
+    widest = std::max(widest, double(r["start"]));
+  }
+  CHECK(float(widest) == Approx(double(j["lambda_m"])));
 
   // The paper's single-frame heads train and evaluate too, here with the to-go progress anchor and the progress
   // contrast.

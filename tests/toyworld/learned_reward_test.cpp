@@ -1,5 +1,5 @@
-// The toy world's learned reward checkpoint (train-reward's output): its per-object hold margins and its lambda_m
-// round-trip and bad ones are refused by name.
+// The toy world's learned reward checkpoint (train-reward's output): its per-object hold margins, its lambda_m and
+// its progress range round-trip and bad ones are refused by name.
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
@@ -65,5 +65,61 @@ TEST_CASE("a learned reward checkpoint keeps its lambda_m and refuses a bad one"
     CHECK_THROWS_WITH(tw::LearnedReward::load(path, *schema),
                       Catch::Contains("'lambda_m'") && Catch::Contains("finite number > 0") && Catch::Contains(path.string()));
   }
+  std::filesystem::remove(path);
+}
+
+TEST_CASE("a learned reward checkpoint keeps its progress range and refuses a bad one", "[toyworld][learned]") {
+  const auto schema = schemas::paper_sim();
+  const std::size_t motions = schema->motions.size();
+  REQUIRE(motions >= 3);
+  tw::LearnedReward model = untrained(*schema);
+  const auto path = scratch("range.safetensors");
+  model.save(path);  // without a range, as checkpoints older than it
+  CHECK_FALSE(tw::LearnedReward::load(path, *schema).progress_range);
+  CHECK_THROWS_WITH(tw::LearnedReward::load(path, *schema).calibrated_progress(), Catch::Contains("no progress range"));
+
+  ProgressRange range{std::vector<double>(motions, 20.0), std::vector<double>(motions, 5.0), std::vector<int>(motions, 4)};
+  range.start[1] = 30.0;
+  range.videos[2] = 0;  // a motion without videos: NaN distances, written as null
+  range.start[2] = range.end[2] = std::nan("");
+  model.progress_range = range;
+  model.save(path);
+  const tw::LearnedReward back = tw::LearnedReward::load(path, *schema);
+  REQUIRE(back.progress_range);
+  CHECK(back.progress_range->start[1] == 30.0);
+  CHECK(back.progress_range->end[0] == 5.0);
+  CHECK(back.progress_range->videos == range.videos);
+  CHECK(std::isnan(back.progress_range->start[2]));
+  // The calibrated reading a motion with videos gets: 0 at its start distance, `at_end` at its end.
+  range.videos[2] = 4;
+  range.start[2] = 20.0, range.end[2] = 5.0;
+  model.progress_range = range;
+  model.save(path);
+  const CalibratedProgress calibrated = tw::LearnedReward::load(path, *schema).calibrated_progress(0.8f);
+  CHECK(calibrated(-30.0f, 1) == Approx(0.0f));
+  CHECK(calibrated(-5.0f, 1) == Approx(0.8f));
+
+  auto refused = [&](ProgressRange bad, const char* what) {
+    INFO(what);
+    model.progress_range = std::move(bad);
+    model.save(path);
+    CHECK_THROWS_WITH(tw::LearnedReward::load(path, *schema),
+                      Catch::Contains("'progress_range'") && Catch::Contains(what) && Catch::Contains(path.string()));
+  };
+  ProgressRange shorter = range;
+  shorter.end.pop_back();
+  refused(shorter, "one per motion");
+  ProgressRange negative = range;
+  negative.end[0] = -1;
+  refused(negative, "motion 0: distance '-1.0', expected a finite number >= 0");
+  ProgressRange unmeasured = range;
+  unmeasured.start[3] = std::nan("");  // null although the motion has videos
+  refused(unmeasured, "motion 3: distance 'null'");
+  ProgressRange orphan = range;
+  orphan.videos[1] = 0;  // distances although no video was measured
+  refused(orphan, "motion 1: distance '30.0' without videos");
+  ProgressRange uncounted = range;
+  uncounted.videos[0] = -2;
+  refused(uncounted, "motion 0: video count '-2'");
   std::filesystem::remove(path);
 }

@@ -227,6 +227,14 @@ int run(const std::vector<std::string>& argv) {
   nlohmann::json per_object = nlohmann::json::object();
   for (std::size_t c = 0; c < state_total_of.size(); ++c)
     if (state_total_of[c]) per_object[schema->objects[c].name] = double(state_right_of[c]) / double(state_total_of[c]);
+  nlohmann::json range = nullptr;  // null for a checkpoint older than the stored range
+  if (learned.progress_range) {
+    range = nlohmann::json::object();
+    for (std::size_t b = 0; b < schema->motions.size(); ++b)
+      range[schema->motions[b]] = {{"start", learned.progress_range->start[b]},
+                                   {"end", learned.progress_range->end[b]},
+                                   {"videos", learned.progress_range->videos[b]}};
+  }
   const nlohmann::json result = {
       {"motion_accuracy", motion_total ? double(motion_right) / double(motion_total) : 0.0},
       {"motion_accuracy_per_frame", motion_total ? double(per_frame_right) / double(motion_total) : 0.0},
@@ -253,7 +261,8 @@ int run(const std::vector<std::string>& argv) {
       {"stickiness", learned.selection.stickiness},
       {"first_motion_entry", learned.selection.first_motion_entry},
       {"lambda_c", learned.lambda_c},
-      {"lambda_m", learned.lambda_m}};
+      {"lambda_m", learned.lambda_m},
+      {"progress_range", range}};
   std::printf("%s\n", result.dump().c_str());
   return 0;
 }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -106,6 +107,44 @@ inline float read_lambda_m(const safetensors::File& f, const std::filesystem::pa
   return v;
 }
 
+// The ProgressRange in a checkpoint's metadata (nullopt in checkpoints older than it): per motion the mean start
+// and end distance, null for a motion without videos, and the video count.
+inline std::optional<ProgressRange> read_progress_range(const safetensors::File& f, const std::filesystem::path& path,
+                                                        std::size_t motions) {
+  const auto it = f.metadata().find("progress_range");
+  if (it == f.metadata().end()) return std::nullopt;
+  const auto where = "checkpoint '" + path.string() + "': metadata 'progress_range' ";
+  const auto j = nlohmann::json::parse(it->second, nullptr, false);
+  const auto column = [&](const char* key) {
+    if (!j.is_object() || !j.contains(key) || !j[key].is_array() || j[key].size() != motions)
+      throw format_error(where + "must hold arrays 'start', 'end' and 'videos' of " + std::to_string(motions) +
+                         " entries (one per motion), got '" + it->second.substr(0, 200) + "'");
+    return j[key];
+  };
+  const auto start = column("start"), end = column("end"), videos = column("videos");
+  ProgressRange r;
+  for (std::size_t b = 0; b < motions; ++b) {
+    const auto bad = [&](const std::string& what) {
+      return format_error(where + "motion " + std::to_string(b) + ": " + what);
+    };
+    if (!videos[b].is_number_integer() || videos[b].get<long long>() < 0 || videos[b].get<long long>() > 1000000000)
+      throw bad("video count '" + videos[b].dump() + "', expected an integer >= 0");
+    r.videos.push_back(videos[b].get<int>());
+    for (const auto& [column, out] : {std::pair{&start, &r.start}, std::pair{&end, &r.end}}) {
+      const auto& v = (*column)[b];
+      if (r.videos.back() == 0) {  // measure_progress_range leaves NaN, which JSON writes as null
+        if (!v.is_null()) throw bad("distance '" + v.dump() + "' without videos, expected null");
+        out->push_back(std::nan(""));
+      } else {
+        if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0)
+          throw bad("distance '" + v.dump() + "', expected a finite number >= 0");
+        out->push_back(v.get<double>());
+      }
+    }
+  }
+  return r;
+}
+
 struct LearnedReward {
   HashTextEncoder text;
   LearnedMpe mpe;
@@ -114,13 +153,23 @@ struct LearnedReward {
   FilteredSelection selection = LearnedRewardSettings{}.selection;
   float lambda_c = LearnedRewardSettings{}.lambda_c;
   float lambda_m = WellPosedProgress{}.lambda_m;  // train-reward sets it with choose_lambda_m
+  // The MPE's progress range on its training videos, which lambda_m was chosen from; for CalibratedProgress.
+  std::optional<ProgressRange> progress_range;
 
   LearnedVictor reward_model() const {
     return LearnedVictor(ClassifierStates<>(states, {}, hold_margins), ExactMatch{},
                          LearnedEvaluator(mpe, text, {}, {}, WellPosedProgress{lambda_m}, lambda_c, selection));
   }
 
-  // One file: "mpe.*" and "state.*" tensors, the architecture, text encoder and lambda_m in the metadata,
+  // Each motion read on its own range (CalibratedProgress). Throws victor::format_error when the checkpoint
+  // predates the stored range.
+  CalibratedProgress calibrated_progress(float at_end = 1) const {
+    if (!progress_range)
+      throw format_error("learned reward: no progress range (a checkpoint older than 'progress_range'); retrain it");
+    return CalibratedProgress(*progress_range, at_end);
+  }
+
+  // One file: "mpe.*" and "state.*" tensors, the architecture, text encoder, lambda_m and the progress range in the metadata,
   // and optionally the MPE trainer's state for resuming.
   template <class Trainer = MpeTrainer<LearnedMpe>>
   void save(const std::filesystem::path& path, const Trainer* trainer = nullptr) {
@@ -129,6 +178,10 @@ struct LearnedReward {
     w.metadata("text_encoder", to_json(text).dump());
     w.metadata("state_hold_margins", nlohmann::json(hold_margins).dump());
     w.metadata("lambda_m", nlohmann::json(lambda_m).dump());
+    if (progress_range)
+      w.metadata("progress_range", nlohmann::json{{"start", progress_range->start},
+                                                  {"end", progress_range->end},
+                                                  {"videos", progress_range->videos}}.dump());
     write_mpe(w, mpe, "mpe.");
     write_state_classifier(w, states, "state.");
     if (trainer) trainer->save_state(w, "mpe.");
@@ -149,6 +202,7 @@ struct LearnedReward {
     std::vector<float> hold_margins = read_hold_margins(f, path, states.object_count());
     LearnedReward out{text, std::move(mpe), std::move(states), std::move(hold_margins)};
     out.lambda_m = read_lambda_m(f, path);
+    out.progress_range = read_progress_range(f, path, schema.motions.size());
     return out;
   }
 };

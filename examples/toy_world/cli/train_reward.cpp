@@ -54,7 +54,8 @@ int run(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "resuming from step %ld of %ld\n", trainer.step_count(), s.mpe.steps);
   }
   trainer.train(motion, arbitrary, nn::ProgressBar(s.mpe.steps, "mpe"));
-  model.lambda_m = choose_lambda_m(model.mpe, text, std::span<const TrainingVideo>(motion));
+  model.progress_range = measure_progress_range(model.mpe, text, std::span<const TrainingVideo>(motion));
+  model.lambda_m = choose_lambda_m(*model.progress_range);
   const double mpe_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   std::vector<TrainingVideo> all = motion;
