@@ -193,6 +193,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(!paper.zoo.mpe.selection.first_motion_entry);         // and motion* per frame, at any candidate
   CHECK(paper.experiment.ppo.lr == 3e-3);                       // Table 12's learning rate
   CHECK(paper.experiment.ppo.epochs == rl::PpoConfig{}.epochs);  // and PpoConfig's own defaults
+  CHECK(paper.experiment.ppo.entropy == 0.03);                  // but for a larger entropy bonus
   CHECK(paper.experiment.envs == rl::ExperimentSettings{}.envs);
   CHECK(o.zoo.mpe.ensemble);
   CHECK(o.zoo.seed == 5);
