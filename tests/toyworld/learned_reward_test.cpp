@@ -121,5 +121,8 @@ TEST_CASE("a learned reward checkpoint keeps its progress range and refuses a ba
   ProgressRange uncounted = range;
   uncounted.videos[0] = -2;
   refused(uncounted, "motion 0: video count '-2'");
+  ProgressRange countless = range;
+  countless.videos[2] = 2000000000;  // fits an int, but no training set is that large
+  refused(countless, "motion 2: video count '2000000000', expected an integer in [0, 1000000000]");
   std::filesystem::remove(path);
 }

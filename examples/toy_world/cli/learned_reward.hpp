@@ -78,6 +78,11 @@ inline std::vector<TrainingVideo> episode_videos(const DatasetReader& data, Epis
   return out;
 }
 
+// Hold margins and progress distances are lengths: finite and never negative.
+inline bool finite_nonnegative(const nlohmann::json& v) {
+  return v.is_number() && std::isfinite(v.get<double>()) && v.get<double>() >= 0;
+}
+
 // The per-object hold margins in a checkpoint's metadata.
 inline std::vector<float> read_hold_margins(const safetensors::File& f, const std::filesystem::path& path, std::size_t objects) {
   const auto it = f.metadata().find("state_hold_margins");
@@ -88,7 +93,7 @@ inline std::vector<float> read_hold_margins(const safetensors::File& f, const st
     throw format_error(where + "must be an array of " + std::to_string(objects) + " numbers, got '" + it->second + "'");
   std::vector<float> out;
   for (const auto& m : j) {
-    if (!m.is_number() || !(m.get<double>() >= 0) || !std::isfinite(m.get<double>()))
+    if (!finite_nonnegative(m))
       throw format_error(where + "holds '" + m.dump() + "', expected a finite number >= 0");
     out.push_back(m.get<float>());
   }
@@ -122,25 +127,27 @@ inline std::optional<ProgressRange> read_progress_range(const safetensors::File&
     return j[key];
   };
   const auto start = column("start"), end = column("end"), videos = column("videos");
+  constexpr long long most_videos = 1000000000;
   ProgressRange r;
   for (std::size_t b = 0; b < motions; ++b) {
     const auto bad = [&](const std::string& what) {
       return format_error(where + "motion " + std::to_string(b) + ": " + what);
     };
-    if (!videos[b].is_number_integer() || videos[b].get<long long>() < 0 || videos[b].get<long long>() > 1000000000)
-      throw bad("video count '" + videos[b].dump() + "', expected an integer >= 0");
-    r.videos.push_back(videos[b].get<int>());
-    for (const auto& [column, out] : {std::pair{&start, &r.start}, std::pair{&end, &r.end}}) {
-      const auto& v = (*column)[b];
-      if (r.videos.back() == 0) {  // measure_progress_range leaves NaN, which JSON writes as null
+    const auto& count = videos[b];
+    if (!count.is_number_integer() || count.get<long long>() < 0 || count.get<long long>() > most_videos)
+      throw bad("video count '" + count.dump() + "', expected an integer in [0, " + std::to_string(most_videos) + "]");
+    r.videos.push_back(count.get<int>());
+    // measure_progress_range leaves NaN for a motion without videos, which JSON writes as null.
+    const auto distance = [&](const nlohmann::json& v) {
+      if (r.videos.back() == 0) {
         if (!v.is_null()) throw bad("distance '" + v.dump() + "' without videos, expected null");
-        out->push_back(std::nan(""));
-      } else {
-        if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0)
-          throw bad("distance '" + v.dump() + "', expected a finite number >= 0");
-        out->push_back(v.get<double>());
+        return std::nan("");
       }
-    }
+      if (!finite_nonnegative(v)) throw bad("distance '" + v.dump() + "', expected a finite number >= 0");
+      return v.get<double>();
+    };
+    r.start.push_back(distance(start[b]));
+    r.end.push_back(distance(end[b]));
   }
   return r;
 }
