@@ -134,7 +134,7 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --handover-starts 2 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --decoys -1 --out /tmp/victor_rl_x") == 2);
   // Out of range: no environment, a negative count, PPO settings that cannot train.
-  for (const char* bad : {"--envs 0", "--envs -1", "--ppo-lr 0", "--ppo-entropy -0.1", "--ppo-epochs 0",
+  for (const char* bad : {"--envs 0", "--envs -1", "--ppo-lr 0", "--ppo-entropy -0.1", "--ppo-entropy-final -0.1", "--ppo-epochs 0",
                           "--ppo-rollout 0", "--ppo-minibatch 0"}) {
     INFO(bad);
     CHECK(run_command(std::string("experiment --tasks all --rewards stage --seeds 1 --out /tmp/victor_rl_x ") + bad) == 2);
@@ -165,11 +165,12 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
       rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
                           "--progress-contrast", "0.25", "--calibrated-progress", "0.8", "--handover-starts", "0.5",
                           "--decoys", "12", "--first-motion-entry", "--envs", "3", "--ppo-lr", "1e-4",
-                          "--ppo-entropy", "0.05", "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32"},
+                          "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005", "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);
   CHECK(o.experiment.ppo.lr == 1e-4);
   CHECK(o.experiment.ppo.entropy == 0.05);
+  CHECK(o.experiment.ppo.entropy_final == 0.005);
   CHECK(o.experiment.ppo.epochs == 4);
   CHECK(o.experiment.ppo.steps_per_env == 64);
   CHECK(o.experiment.ppo.minibatch == 32);
@@ -194,6 +195,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.experiment.ppo.lr == 3e-3);                       // Table 12's learning rate
   CHECK(paper.experiment.ppo.epochs == rl::PpoConfig{}.epochs);  // and PpoConfig's own defaults
   CHECK(paper.experiment.ppo.entropy == 0.03);                  // but for a larger entropy bonus
+  CHECK(!paper.experiment.ppo.entropy_final);                   // held for the whole run
   CHECK(paper.experiment.envs == rl::ExperimentSettings{}.envs);
   CHECK(o.zoo.mpe.ensemble);
   CHECK(o.zoo.seed == 5);

@@ -42,13 +42,12 @@ struct ReachRun {
   std::vector<double> curve, returns;
 };
 
-ReachRun train_reach(std::uint64_t seed, long steps) {
+ReachRun train_reach(std::uint64_t seed, long steps, rl::PpoConfig config = {}) {
   const int reach = tw::task_index("reach the blue block");
   const rl::TaskEnv* current = nullptr;
   auto reward = std::make_shared<DistanceReward>(&current);
   rl::TaskEnv env({.task = reach, .envs = 8, .seed = seed}, reward);
   current = &env;
-  rl::PpoConfig config;
   config.steps_per_env = 64;
   config.minibatch = 256;
   rl::Ppo ppo(config, env.obs_dim(), env.actions(), seed);
@@ -75,6 +74,23 @@ TEST_CASE("a PPO run is reproduced exactly by its seed", "[ppo]") {
   CHECK(a.curve == b.curve);
   CHECK(a.returns == b.returns);
   CHECK(a.success == b.success);
+  CHECK(a.returns != c.returns);
+}
+
+TEST_CASE("an entropy schedule moves the bonus linearly and reaches the update", "[ppo]") {
+  rl::PpoConfig constant{.entropy = 0.05}, falling = constant;
+  falling.entropy_final = 0.01;
+  const rl::Ppo fixed(constant, 4, 3, 1), scheduled(falling, 4, 3, 1);
+  CHECK(fixed.entropy_at(0.7) == 0.05);
+  CHECK(scheduled.entropy_at(0) == Approx(0.05));
+  CHECK(scheduled.entropy_at(0.5) == Approx(0.03));
+  CHECK(scheduled.entropy_at(1) == Approx(0.01));
+  // A schedule that stays put trains exactly as the constant bonus; one that falls trains otherwise.
+  rl::PpoConfig flat = constant;
+  flat.entropy_final = constant.entropy;
+  falling.entropy_final = 0.0;
+  const ReachRun a = train_reach(5, 4096, constant), b = train_reach(5, 4096, flat), c = train_reach(5, 4096, falling);
+  CHECK(a.returns == b.returns);
   CHECK(a.returns != c.returns);
 }
 

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <numeric>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -39,6 +40,9 @@ concept VecEnv = requires(E& e, Mat<float>& obs, std::span<const int> actions, V
 struct PpoConfig {
   double lr = 3e-3, gamma = 0.99, gae_lambda = 0.95;
   double clip = 0.2, entropy = 0.01, value = 0.5, max_grad_norm = 0.5;
+  // When set, the entropy bonus moves linearly with the steps taken, from `entropy` at the start to this at the
+  // end of training: explore early, commit late.
+  std::optional<double> entropy_final;
   int steps_per_env = 128;  // rollout length per update
   // SB3's 10 epochs per 2048-step rollout; minibatches of 256 rather than SB3's 64 learn as fast per
   // environment step here and cost a quarter of the updates.
@@ -66,6 +70,11 @@ class Ppo {
   Ppo& operator=(const Ppo&) = delete;
 
   const ActorCritic& model() const { return model_; }
+
+  // The entropy bonus of the update at `done`, the fraction of training's steps taken.
+  double entropy_at(double done) const {
+    return config_.entropy_final ? config_.entropy + (*config_.entropy_final - config_.entropy) * done : config_.entropy;
+  }
 
   // Trains for at least `total_steps` environment steps (whole rollouts), calling `report` after each update.
   template <VecEnv E>
@@ -127,7 +136,7 @@ class Ppo {
       }
       model_.forward(obs, tape);
       advantages(ro, tape.values, n, T);
-      update(ro);
+      update(ro, entropy_at(static_cast<double>(steps) / static_cast<double>(total_steps)));
       steps += static_cast<long>(T) * n;
       progress.env_steps = steps;
       if (progress.episodes > 0) {
@@ -223,14 +232,14 @@ class Ppo {
   }
 
   // Minibatch epochs on L = -min(r·A, clip(r)·A) - c_e·H + c_v·(V - R)², minimised with Adam.
-  void update(const Rollout& ro) {
+  void update(const Rollout& ro, double entropy) {
     const int total = static_cast<int>(ro.obs.rows()), mb = std::min(config_.minibatch, total);
     std::vector<int> order(static_cast<std::size_t>(total));
     std::iota(order.begin(), order.end(), 0);
     Mat<float> obs(mb, ro.obs.cols()), probs, log_probs, dlogits, dvalues(mb, 1);
     Eigen::VectorXf adv(mb);
     ActorCritic::Tape tape;
-    const auto eps = static_cast<float>(config_.clip), ce = static_cast<float>(config_.entropy),
+    const auto eps = static_cast<float>(config_.clip), ce = static_cast<float>(entropy),
                cv = static_cast<float>(config_.value);
     for (int epoch = 0; epoch < config_.epochs; ++epoch) {
       for (int i = total - 1; i > 0; --i)

@@ -22,14 +22,14 @@ struct ExperimentOptions {
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
 // options joined with these (shared_options), so that none can be missing from one command's list. The number of
 // task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
-inline constexpr std::array<std::string_view, 19> shared_option_names = {
-    "--steps-scale",     "--threads",           "--envs",          "--eval-episodes",     "--ppo-lr",
-    "--ppo-entropy",     "--ppo-epochs",        "--ppo-rollout",   "--ppo-minibatch",     "--per-motion",
-    "--handover-starts", "--decoys",            "--reward-steps",  "--mpe-candidates",    "--shaping-gamma",
-    "--progress-contrast", "--calibrated-progress", "--calibrated-motions", "--seed"};
+inline constexpr std::array<std::string_view, 20> shared_option_names = {
+    "--steps-scale",       "--threads",           "--envs",               "--eval-episodes", "--ppo-lr",
+    "--ppo-entropy",       "--ppo-entropy-final", "--ppo-epochs",         "--ppo-rollout",   "--ppo-minibatch",
+    "--per-motion",        "--handover-starts",   "--decoys",             "--reward-steps",  "--mpe-candidates",
+    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress", "--calibrated-motions", "--seed"};
 inline constexpr std::array<std::string_view, 2> shared_switch_names = {"--mpe-ensemble", "--first-motion-entry"};
 inline constexpr std::string_view shared_options_usage =
-    "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--ppo-lr X] [--ppo-entropy X] "
+    "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--ppo-lr X] [--ppo-entropy X [--ppo-entropy-final X]] "
     "[--ppo-epochs N] [--ppo-rollout N] [--ppo-minibatch N] [--per-motion N] [--handover-starts Q] "
     "[--decoys N] [--reward-steps N] "
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
@@ -51,6 +51,7 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   auto& ppo = o.experiment.ppo;  // Table 12 fixes only the learning rate, gamma and reward normalisation
   ppo.lr = a.number("--ppo-lr", ppo.lr, 1e-7, 1.0);
   ppo.entropy = a.number("--ppo-entropy", ppo.entropy, 0.0, 10.0);
+  if (a.get("--ppo-entropy-final")) ppo.entropy_final = a.number("--ppo-entropy-final", 0.0, 0.0, 10.0);
   ppo.epochs = a.number("--ppo-epochs", ppo.epochs, 1, 1000);
   ppo.steps_per_env = a.number("--ppo-rollout", ppo.steps_per_env, 1, 100000);
   ppo.minibatch = a.number("--ppo-minibatch", ppo.minibatch, 1, 1000000);
