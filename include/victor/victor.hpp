@@ -14,3 +14,4 @@
 #include "victor/similarity.hpp"
 #include "victor/stage.hpp"
 #include "victor/tensor.hpp"
+#include "victor/utf8.hpp"

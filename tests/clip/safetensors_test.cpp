@@ -275,3 +275,19 @@ TEST_CASE("truncation at every length and random garbage never crash", "[safeten
     }
   }
 }
+
+TEST_CASE("the writer refuses names and metadata that are not UTF-8, which a JSON header cannot hold", "[safetensors][errors]") {
+  const std::vector<float> v = {1.0f};
+  st::Writer w;
+  CHECK_THROWS_MATCHES(w.add("w\xff", v, {1}), victor::parse_error, WhatContains({"tensor name", "invalid UTF-8 at byte 1"}));
+  CHECK_THROWS_MATCHES(w.metadata("k\xc0\xaf", "v"), victor::parse_error, WhatContains({"metadata key", "byte 1"}));
+  CHECK_THROWS_MATCHES(w.metadata("note", "ok \xed\xa0\x80"), victor::parse_error,  // a UTF-16 surrogate
+                       WhatContains({"metadata 'note'", "byte 3"}));
+  // Nothing refused was kept: the file still holds only what was accepted.
+  w.add("w", v, {1});
+  w.metadata("note", "caf\xc3\xa9");
+  const st::File f = st::from_bytes(w.to_bytes());
+  CHECK(f.names() == std::vector<std::string>{"w"});
+  CHECK(f.metadata().size() == 1);
+  CHECK(f.metadata().at("note") == "caf\xc3\xa9");
+}

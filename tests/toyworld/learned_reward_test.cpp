@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "learned_reward.hpp"
+#include "support/checkpoint_metadata.hpp"
 
 using namespace victor;
 namespace tw = victor::toyworld;
@@ -124,5 +125,20 @@ TEST_CASE("a learned reward checkpoint keeps its progress range and refuses a ba
   ProgressRange countless = range;
   countless.videos[2] = 2000000000;  // fits an int, but no training set is that large
   refused(countless, "motion 2: video count '2000000000', expected an integer in [0, 1000000000]");
+  std::filesystem::remove(path);
+}
+
+TEST_CASE("a learned reward checkpoint whose metadata is not JSON is refused by key", "[toyworld][learned]") {
+  const auto schema = schemas::paper_sim();
+  const auto path = scratch("garbage.safetensors");
+  for (const char* key : {"progress_range", "lambda_m", "state_hold_margins"}) {
+    for (const char* garbage : {"{\"start\": [1, 2", "not json", "", "[[[[[[[["}) {
+      INFO(key << " = '" << garbage << "'");
+      untrained(*schema).save(path);
+      test::set_metadata(path, key, garbage);
+      CHECK_THROWS_WITH(tw::LearnedReward::load(path, *schema),
+                        Catch::Contains(std::string("'") + key + "'") && Catch::Contains(path.string()));
+    }
+  }
   std::filesystem::remove(path);
 }

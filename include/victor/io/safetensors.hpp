@@ -27,6 +27,7 @@
 
 #include "victor/error.hpp"
 #include "victor/tensor.hpp"
+#include "victor/utf8.hpp"
 
 namespace victor::safetensors {
 
@@ -417,6 +418,7 @@ class Writer {
   // Adds a tensor from fp32 values in row-major order, stored as `dtype` (F32, F16 or BF16).
   void add(std::string name, std::span<const float> values, std::vector<std::int64_t> shape, Dtype dtype = Dtype::F32) {
     if (name.empty() || name == "__metadata__") throw schema_error("safetensors writer: invalid tensor name '" + name + "'");
+    require_utf8(name, "safetensors writer: tensor name");  // the header is JSON, which holds only UTF-8
     if (!is_float_readable(dtype))
       throw schema_error("safetensors writer: tensor '" + name + "': dtype " + std::string(dtype_name(dtype)) +
                          " is not writable from fp32");
@@ -447,7 +449,11 @@ class Writer {
     add(std::move(name), std::span<const float>(packed.data(), std::size_t(packed.size())), {packed.rows(), packed.cols()}, dtype);
   }
 
-  void metadata(std::string key, std::string value) { metadata_[std::move(key)] = std::move(value); }
+  void metadata(std::string key, std::string value) {
+    require_utf8(key, "safetensors writer: metadata key");
+    require_utf8(value, "safetensors writer: metadata '" + key + "'");
+    metadata_[std::move(key)] = std::move(value);
+  }
 
   std::vector<std::uint8_t> to_bytes() const {
     nlohmann::json header = nlohmann::json::object();
