@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dataset.hpp"
+#include "support/checkpoint_metadata.hpp"
 #include "victor/io/image_io.hpp"
 
 namespace fs = std::filesystem;
@@ -118,6 +119,27 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
     widest = std::max(widest, double(r["start"]));
   }
   CHECK(float(widest) == Approx(double(j["lambda_m"])));
+  // Progress read on each motion's range instead (CalibratedProgress). Three training steps leave the range
+  // ill-posed (each motion ends about where it starts), which is refused; one planted where every motion closes
+  // from distance 20 to 5 is read, and changes phi along the task videos but not the motion or the stage.
+  CHECK(j["calibrated_progress"] == 0.0);  // the paper's reading
+  CHECK(run(eval + model.string() + " --calibrated-progress 0.8") == 1);
+  const fs::path ranged = scratch("learn-ranged.safetensors"), calibrated_report = scratch("learn-calibrated.json");
+  fs::copy_file(model, ranged);
+  const std::size_t motions = j["progress_range"].size();
+  const nlohmann::json planted = {{"start", std::vector<double>(motions, 20.0)},
+                                  {"end", std::vector<double>(motions, 5.0)},
+                                  {"videos", std::vector<int>(motions, 9)}};
+  victor::test::set_metadata(ranged, "progress_range", planted.dump());
+  REQUIRE(run(eval + ranged.string() + " --hold-margin 6 --calibrated-progress 0.8", calibrated_report.string()) == 0);
+  std::ifstream calibrated_in(calibrated_report);
+  const auto c = nlohmann::json::parse(calibrated_in);
+  CHECK(double(c["calibrated_progress"]) == Approx(0.8));
+  CHECK(c["motion_accuracy"] == j["motion_accuracy"]);
+  CHECK(c["state_accuracy"] == j["state_accuracy"]);
+  CHECK(c["potential_spearman_per_task"] != j["potential_spearman_per_task"]);
+  CHECK(run(eval + ranged.string() + " --calibrated-progress 1.5") == 2);
+  CHECK(run(eval + ranged.string() + " --calibrated-progress -0.2") == 2);
 
   // The paper's single-frame heads train and evaluate too, here with the to-go progress anchor and the progress
   // contrast.

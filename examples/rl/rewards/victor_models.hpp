@@ -30,11 +30,9 @@ namespace victor::rl {
 
 // The MPE of `victor-toyworld train-reward` (its architecture and training recipe) with single-frame heads.
 using VictorMpe = tw::LearnedMpe;
-// train-reward's evaluator, reading progress through `Progress`: with WellPosedProgress, tw::LearnedEvaluator itself.
+// train-reward's evaluator, reading progress through `Progress`.
 template <class Progress>
-using VictorEvaluator =
-    MotionProgressEvaluator<VictorMpe, HashTextEncoder, NegativeL2, WellPosedConfidence, Progress, FilteredSelection>;
-static_assert(std::is_same_v<VictorEvaluator<WellPosedProgress>, tw::LearnedEvaluator>);
+using VictorEvaluator = tw::LearnedEvaluatorWith<Progress>;
 
 // The heads of train-reward without their motion context: the paper's single frame. PPO learned far worse from
 // the motion-context MPE although it recognises motions better (sum of mean success over the 11 tasks 0.57

@@ -1,7 +1,8 @@
 // victor-toyworld eval-reward: measures a trained reward model on the validation split (or the train split) and
 // prints one JSON object: motion accuracy among each stage's candidates (as deployed, and the paper's per-frame
 // argmax), object-state accuracy, the Spearman correlation of phi with time on successful task videos, and how
-// often misordered videos advanced the stage.
+// often misordered videos advanced the stage. --calibrated-progress E reads progress as experiment's option of
+// that name does (CalibratedProgress on the checkpoint's progress range), so phi's correlation can be compared.
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -74,35 +75,24 @@ struct EpisodeObservations {
 };
 
 // The stage, potential and motion of every frame of an episode under the task's knowledge.
-std::vector<StepInfo> score_episode(const LearnedVictor& model, const TaskKnowledge& k, const EpisodeObservations& ep) {
+template <class Model>
+std::vector<StepInfo> score_episode(const Model& model, const TaskKnowledge& k, const EpisodeObservations& ep) {
   auto episode = model.begin(k);
   std::vector<StepInfo> out;
   for (const auto& o : ep.obs) out.push_back(model.step(episode, o));
   return out;
 }
 
-int run(const std::vector<std::string>& argv) {
-  const cli::Args args(argv, {"--data", "--model", "--split", "--hold-margin", "--stickiness", "--lambda-c"},
-                       {"--first-motion-entry"});
-  const std::filesystem::path data_dir = args.required("--data"), model_path = args.required("--model");
-  const std::string split = args.get("--split").value_or("validation");
-  if (split != "validation" && split != "train")
-    throw cli::usage_error("option --split expects validation or train, got \"" + split + "\"");
-  const auto schema = schemas::paper_sim();
+// Every metric of the reward model `model` built from `learned`, on the split `val`.
+template <class Model>
+nlohmann::json measure(const Model& model, const LearnedReward& learned, const std::shared_ptr<const Schema>& schema,
+                       const DatasetReader& val) {
   const SchemaMap map(*schema);
-  LearnedReward learned = LearnedReward::load(model_path, *schema);
-  if (args.get("--hold-margin"))
-    learned.hold_margins.assign(learned.hold_margins.size(), args.number<float>("--hold-margin", 0.f, 0.f, 1e6f));
-  learned.selection.stickiness = args.number<float>("--stickiness", learned.selection.stickiness, 0.f, 0.999f);
-  learned.lambda_c = args.number<float>("--lambda-c", learned.lambda_c, 0.f, 1.f);
-  learned.selection.first_motion_entry = args.flag("--first-motion-entry");
-  const LearnedVictor model = learned.reward_model();
-  const DatasetReader val(data_dir, split == "train" ? Split::train : Split::validation);
 
   // The motion among the candidates of every stage template holding the video's motion, as the reward model
   // steps an environment through the video frame by frame (so FilteredSelection's memory counts), and the paper's
   // per-frame argmax of the motion head beside it; confidence on arbitrary videos.
-  const LearnedEvaluator& evaluator = model.evaluator();
+  const auto& evaluator = model.evaluator();
   std::size_t motion_right = 0, per_frame_right = 0, motion_total = 0, motion_rejected = 0, arbitrary_rejected = 0,
               arbitrary_frames = 0;
   std::vector<std::size_t> right_of(schema->motions.size()), total_of(schema->motions.size());
@@ -235,7 +225,7 @@ int run(const std::vector<std::string>& argv) {
                                    {"end", learned.progress_range->end[b]},
                                    {"videos", learned.progress_range->videos[b]}};
   }
-  const nlohmann::json result = {
+  return {
       {"motion_accuracy", motion_total ? double(motion_right) / double(motion_total) : 0.0},
       {"motion_accuracy_per_frame", motion_total ? double(per_frame_right) / double(motion_total) : 0.0},
       {"motion_frames", motion_total},
@@ -255,7 +245,6 @@ int run(const std::vector<std::string>& argv) {
       {"task_videos", rho.size()},
       {"misordered_stage_advances", advanced},
       {"misordered_videos", misordered},
-      {"split", split},
       {"state_hold_margins", learned.hold_margins},
       {"context_lag", learned.mpe.context_lag()},
       {"stickiness", learned.selection.stickiness},
@@ -263,6 +252,31 @@ int run(const std::vector<std::string>& argv) {
       {"lambda_c", learned.lambda_c},
       {"lambda_m", learned.lambda_m},
       {"progress_range", range}};
+}
+
+int run(const std::vector<std::string>& argv) {
+  const cli::Args args(argv,
+                       {"--data", "--model", "--split", "--hold-margin", "--stickiness", "--lambda-c", "--calibrated-progress"},
+                       {"--first-motion-entry"});
+  const std::filesystem::path data_dir = args.required("--data"), model_path = args.required("--model");
+  const std::string split = args.get("--split").value_or("validation");
+  if (split != "validation" && split != "train")
+    throw cli::usage_error("option --split expects validation or train, got \"" + split + "\"");
+  const auto schema = schemas::paper_sim();
+  LearnedReward learned = LearnedReward::load(model_path, *schema);
+  if (args.get("--hold-margin"))
+    learned.hold_margins.assign(learned.hold_margins.size(), args.number<float>("--hold-margin", 0.f, 0.f, 1e6f));
+  learned.selection.stickiness = args.number<float>("--stickiness", learned.selection.stickiness, 0.f, 0.999f);
+  learned.lambda_c = args.number<float>("--lambda-c", learned.lambda_c, 0.f, 1.f);
+  learned.selection.first_motion_entry = args.flag("--first-motion-entry");
+  const DatasetReader val(data_dir, split == "train" ? Split::train : Split::validation);
+  // 0: the paper's WellPosedProgress{lambda_m}; in (0, 1]: each motion read on its own range, this at its mean end.
+  const double calibrated = args.number("--calibrated-progress", 0.0, 0.0, 1.0);
+  nlohmann::json result =
+      calibrated > 0 ? measure(learned.reward_model(learned.calibrated_progress(float(calibrated))), learned, schema, val)
+                     : measure(learned.reward_model(), learned, schema, val);
+  result["calibrated_progress"] = calibrated;
+  result["split"] = split;
   std::printf("%s\n", result.dump().c_str());
   return 0;
 }
@@ -272,5 +286,5 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward", "measure a trained reward model on the validation split (JSON)",
                                       "--data DIR --model MODEL.safetensors [--split validation|train] [--hold-margin M] "
-                                      "[--stickiness S] [--lambda-c C] [--first-motion-entry]",
+                                      "[--stickiness S] [--lambda-c C] [--first-motion-entry] [--calibrated-progress X]",
                                       victor::toyworld::run});

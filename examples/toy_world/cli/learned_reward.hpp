@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -28,10 +29,15 @@ namespace victor::toyworld {
 
 using LearnedMpe = MotionProgressModel<ConvEncoder<float>>;
 // Motion* through FilteredSelection, whose stickiness 0 (LearnedRewardSettings::selection) is the paper's
-// per-frame argmax; eval-reward --stickiness measures the filtered rule without retraining.
-using LearnedEvaluator =
-    MotionProgressEvaluator<LearnedMpe, HashTextEncoder, NegativeL2, WellPosedConfidence, WellPosedProgress, FilteredSelection>;
-using LearnedVictor = RewardModel<ClassifierStates<>, ExactMatch, LearnedEvaluator, Hierarchical>;
+// per-frame argmax; eval-reward --stickiness measures the filtered rule without retraining. Progress is read
+// through `Progress`: the paper's WellPosedProgress, or CalibratedProgress (eval-reward --calibrated-progress).
+template <class Progress>
+using LearnedEvaluatorWith =
+    MotionProgressEvaluator<LearnedMpe, HashTextEncoder, NegativeL2, WellPosedConfidence, Progress, FilteredSelection>;
+using LearnedEvaluator = LearnedEvaluatorWith<WellPosedProgress>;
+template <class Progress>
+using LearnedVictorWith = RewardModel<ClassifierStates<>, ExactMatch, LearnedEvaluatorWith<Progress>, Hierarchical>;
+using LearnedVictor = LearnedVictorWith<WellPosedProgress>;
 
 // Architecture and training defaults, sized to train on 2 cores in under 10 minutes. Channels {16, 32, 64}
 // reached 0.89 motion accuracy where {8, 16, 32} reached 0.84, and a 256-wide f with 256-wide heads 0.88;
@@ -163,9 +169,12 @@ struct LearnedReward {
   // The MPE's progress range on its training videos, which lambda_m was chosen from; for CalibratedProgress.
   std::optional<ProgressRange> progress_range;
 
-  LearnedVictor reward_model() const {
-    return LearnedVictor(ClassifierStates<>(states, {}, hold_margins), ExactMatch{},
-                         LearnedEvaluator(mpe, text, {}, {}, WellPosedProgress{lambda_m}, lambda_c, selection));
+  LearnedVictor reward_model() const { return reward_model(WellPosedProgress{lambda_m}); }
+  template <class Progress>
+  LearnedVictorWith<Progress> reward_model(Progress progress) const {
+    return LearnedVictorWith<Progress>(
+        ClassifierStates<>(states, {}, hold_margins), ExactMatch{},
+        LearnedEvaluatorWith<Progress>(mpe, text, {}, {}, std::move(progress), lambda_c, selection));
   }
 
   // Each motion read on its own range (CalibratedProgress). Throws victor::format_error when the checkpoint
