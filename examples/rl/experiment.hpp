@@ -38,7 +38,8 @@ struct ExperimentSettings {
   // PpoConfig's defaults but an entropy bonus of 0.03 rather than 0.01 (3 PPO seeds): victor's summed mean success
   // over the 11 tasks rose from 4.28 to 4.64 on video set 0 and from 2.02 to 2.90 on set 4, and 5 of the 36
   // multi-stage runs succeeded (drawer -> light, box -> pick, box -> light -> pick, the 4-stage task twice)
-  // where none had; victor-oracle's from 10.33 to 10.45 (issue 5's notes).
+  // where none had; victor-oracle's from 10.33 to 10.45 (issue 5's notes). Held for the whole run: falling
+  // linearly from 0.05 to 0.01 (--ppo-entropy-final) gave 3.47 on set 0.
   PpoConfig ppo{.entropy = 0.03};
   int threads = 2;
 };

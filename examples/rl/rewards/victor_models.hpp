@@ -68,6 +68,8 @@ struct MpeSettings {
   // CalibratedProgress, each motion on the range its training videos span, reading this at their mean end. Off:
   // at 1 the 4-task success sum (9 PPO seeds) rose from 2.09 and 0.95 to 2.03 and 1.55 on 2 video sets, pick the
   // blue block learned on both, but the sum over the 11 tasks (3 seeds) fell from 3.16 to 1.86 (issue 5's notes).
+  // At 0.8 with PPO's entropy bonus 0.03: 4.58 against 4.64 on video set 0 (the oracle's reading of where the
+  // policies end rose from 7.46 to 8.16), 2.67 against 2.90 on set 4 (it fell from 6.07 to 5.54).
   float calibrated_progress = 0;
   // With calibrated_progress: the schema motions read on their range, the others by WellPosedProgress{lambda_m}
   // (SelectedProgress). Empty: every motion. At 0.8 with the 6 block motions alone, the 11-task sum (3 seeds) was
