@@ -1,5 +1,6 @@
-// Checking that text is UTF-8 before it reaches JSON, the tokenizer or a file header, so a bad byte is named
-// by its offset instead of surfacing as a parser's own exception.
+// Checking that text is UTF-8 before it reaches JSON (an instruction, an LLM's output, a safetensors header),
+// so a bad byte is named by its offset instead of surfacing as the JSON library's own exception. CLIP's
+// tokenizer decodes its text with utf8proc instead (clip/unicode_text.hpp).
 #pragma once
 
 #include <cstdint>

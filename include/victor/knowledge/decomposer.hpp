@@ -11,6 +11,7 @@
 
 #include "victor/knowledge/lenient_json.hpp"
 #include "victor/knowledge/task_knowledge.hpp"
+#include "victor/utf8.hpp"
 
 namespace victor {
 
