@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "escape_probe.hpp"
 #include "rewards/oracle_watch.hpp"
 #include "rewards/zoo.hpp"
 #include "task_env.hpp"
@@ -42,6 +43,8 @@ struct ExperimentSettings {
   // linearly from 0.05 to 0.01 (--ppo-entropy-final) gave 3.47 on set 0.
   PpoConfig ppo{.entropy = 0.03};
   int threads = 2;
+  // Failed evaluation episodes of each run whose last worlds are probed (escape_probe.hpp); 0: none.
+  int escape_episodes = 16;
 };
 
 struct RunResult {
@@ -53,6 +56,7 @@ struct RunResult {
   // by the reward's own reading, and by victor-oracle's (OracleWatch). The first well above the second: the
   // policy learned to settle where the reward overrates the state.
   double end_potential = 0, end_oracle_potential = 0;
+  EscapeProbe escape;  // from where failed evaluation episodes end, does the reward lead on to the goal?
   std::vector<long> curve_steps;        // after each PPO update
   std::vector<double> curve_success;    // success rate of the training episodes of that update
   long steps = 0;
@@ -82,12 +86,19 @@ inline RunResult run_policy_learning(int task, const std::string& reward, int se
   TaskEnvConfig eval_config = env_config;
   eval_config.envs = std::size_t(s.eval_episodes);
   eval_config.seed = env_config.seed + 0x5EED;
+  eval_config.keep_episodes = s.escape_episodes > 0;
   auto watch = std::make_shared<OracleWatch>(zoo.make(reward, task), zoo.make("victor-oracle", task));
   TaskEnv eval(eval_config, watch);
+  std::vector<std::vector<tw::World>> failed;
   r.success = ppo.evaluate(eval, false, [&](std::size_t i) {
     r.end_potential += double(eval.potentials()[i]) / double(eval.size());
     r.end_oracle_potential += double(watch->oracle_potentials()[i]) / double(eval.size());
+    const auto& episode = eval.last_episode(i);
+    if (int(failed.size()) < s.escape_episodes && !tw::task_success(task, episode.back())) failed.push_back(episode);
   });
+  if (!failed.empty())
+    r.escape = probe_escape(task, failed, *zoo.make(reward, task), *zoo.make("victor-oracle", task), zoo.frame_size(),
+                            eval_config.seed + 0xE5CA);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

@@ -16,6 +16,7 @@
 
 #include "experiment.hpp"
 #include "plot/line_chart.hpp"
+#include "replay.hpp"
 
 namespace victor::rl {
 
@@ -23,16 +24,34 @@ using Results = std::map<int, std::map<std::string, Summary>>;
 
 // Per task and reward over seeds: the success rate (the paper's tables) and where the evaluation episodes end
 // (RunResult::end_potential and end_oracle_potential).
+// The escape probes of the runs are summed over seeds.
 struct Outcomes {
   Results success, end_potential, end_oracle_potential;
+  std::map<int, std::map<std::string, EscapeProbe>> escape;
 };
 
 inline Outcomes outcomes(const std::vector<RunResult>& runs) {
-  return {summarise(runs), summarise(runs, &RunResult::end_potential), summarise(runs, &RunResult::end_oracle_potential)};
+  Outcomes o{summarise(runs), summarise(runs, &RunResult::end_potential), summarise(runs, &RunResult::end_oracle_potential)};
+  for (const auto& r : runs) o.escape[r.task][r.reward] += r.escape;
+  return o;
+}
+
+// {"stopped", "continued", "motions": {motion: {"stops", "steps", "reward_rise", "oracle_rise", "against"}}}, the
+// motions where a probed episode stopped or an expert stepped.
+inline nlohmann::ordered_json escape_json(const EscapeProbe& p) {
+  nlohmann::ordered_json motions = nlohmann::ordered_json::object();
+  for (int m = 0; m < tw::motion_count; ++m) {
+    const MotionRise& r = p.motions[std::size_t(m)];
+    if (p.stops[std::size_t(m)] == 0 && r.steps == 0) continue;
+    motions[std::string(tw::description(tw::Motion(m)))] = {{"stops", p.stops[std::size_t(m)]}, {"steps", r.steps},
+                                                            {"reward_rise", r.reward}, {"oracle_rise", r.oracle},
+                                                            {"against", r.against}};
+  }
+  return {{"stopped", p.stopped}, {"continued", p.continued}, {"motions", std::move(motions)}};
 }
 
 // {task: {reward: {"mean", "std", "per_seed"}}} of the success rates, each reward's entry also holding the same
-// three of "end_potential" and "end_oracle_potential".
+// three of "end_potential" and "end_oracle_potential", and its "escape" probe (escape_json).
 inline void write_results_json(const std::filesystem::path& path, const Outcomes& o) {
   auto summary = [](const Summary& s) {
     return nlohmann::ordered_json{{"mean", s.mean}, {"std", s.std}, {"per_seed", s.per_seed}};
@@ -44,6 +63,7 @@ inline void write_results_json(const std::filesystem::path& path, const Outcomes
       t[name] = summary(s);
       t[name]["end_potential"] = summary(o.end_potential.at(task).at(name));
       t[name]["end_oracle_potential"] = summary(o.end_oracle_potential.at(task).at(name));
+      t[name]["escape"] = escape_json(o.escape.at(task).at(name));
     }
   }
   std::ofstream out(path);
@@ -100,6 +120,29 @@ inline void table(std::string& md, const Results& r, const std::string& caption,
   md += "\n";
 }
 
+// Per motion, the escape probes of `reward` summed over the tasks; false, writing nothing, when no episode of it
+// was probed.
+inline bool escape_table(std::string& md, const Outcomes& o, const std::string& reward) {
+  EscapeProbe p;
+  for (const auto& [task, rewards] : o.escape)
+    if (const auto r = rewards.find(reward); r != rewards.end()) p += r->second;
+  if (p.stopped == 0) return false;
+  md += "### Where `" + reward + "`'s failed episodes stop, and whether it leads on (" + std::to_string(p.stopped) +
+        " probed, " + std::to_string(p.continued) + " carried on to the goal by the experts)\n\n"
+        "| motion | stops | expert steps | potential rise by the reward | by the oracle | steps against the oracle |\n"
+        "|---|---|---|---|---|---|\n";
+  for (int m = 0; m < tw::motion_count; ++m) {
+    const MotionRise& r = p.motions[std::size_t(m)];
+    if (p.stops[std::size_t(m)] == 0 && r.steps == 0) continue;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, " | %d | %ld | %+.3f | %+.3f | %.0f%% |\n", p.stops[std::size_t(m)], r.steps,
+                  r.reward, r.oracle, r.steps ? 100.0 * double(r.against) / double(r.steps) : 0.0);
+    md += "| " + std::string(tw::description(tw::Motion(m))) + buf;
+  }
+  md += "\n";
+  return true;
+}
+
 }  // namespace detail
 
 // Tables 1 (one stage, more motions), 2 (more stages), 3 (ablation), every task × reward run, and where the
@@ -139,7 +182,16 @@ inline void write_tables_markdown(const std::filesystem::path& path, const Outco
                 });
   md += "The potential of the episodes' last observation (0 at the start of the task, 1 when done; mean over episodes, "
         "then over seeds), read by the reward itself and by victor-oracle. The first well above the second: the policy "
-        "settles where the reward overrates the state.\n";
+        "settles where the reward overrates the state.\n\n";
+  bool probed = false;
+  for (const auto& n : reward_names()) probed = detail::escape_table(md, o, n) || probed;
+  if (probed)
+    md += "From the last world of up to " + std::to_string(ExperimentSettings{}.escape_episodes) +
+        " failed evaluation episodes per run, the task's experts carry on to the goal (escape_probe.hpp). \"stops\": "
+        "the motion the oracle places those worlds in; the rises sum each potential's change over the experts' steps "
+        "in that motion, summed over tasks and seeds; \"against\": the share of those steps where the oracle's "
+        "potential rose and the reward's fell. A rise well below the oracle's, or many steps against it, is a wall "
+        "between where the policies stop and the goal.\n";
   std::ofstream out(path);
   out << md;
   if (!out) throw io_error("cannot write '" + path.string() + "'");
@@ -187,24 +239,6 @@ inline void write_learning_curves(const std::filesystem::path& path, const std::
     fig.charts.push_back(std::move(c));
   }
   plot::write_figure_png(path.string(), fig);
-}
-
-// phi(o_t) of a reward function along a video of world snapshots, for one task, observed as TaskEnv does.
-inline std::vector<double> potential_curve(RewardFunction& reward, const std::vector<tw::World>& frames, int task,
-                                           int frame_size) {
-  WorldObserver observer(frame_size);
-  Observation obs;
-  reward.begin(1);
-  observer.observe(frames.front(), task, tw::task_success(task, frames.front()), reward, obs);
-  reward.reset(0, obs);
-  std::vector<double> curve;
-  float r = 0, phi = 0;
-  for (const tw::World& w : frames) {
-    observer.observe(w, task, tw::task_success(task, w), reward, obs);
-    reward.step(std::span<const Observation>(&obs, 1), std::span<float>(&r, 1), std::span<float>(&phi, 1));
-    curve.push_back(phi);
-  }
-  return curve;
 }
 
 // A chart of every reward's potential along one video of `task`.

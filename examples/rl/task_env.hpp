@@ -62,6 +62,9 @@ struct TaskEnvConfig {
   float success_bonus = 1.f;  // the sparse success signal on top of the shaping (§5.2)
   int frame_size = 64;
   std::uint64_t seed = 0;
+  // Keep the worlds of each environment's last finished episode (TaskEnv::last_episode), e.g. to replay where
+  // evaluation episodes end (escape_probe.hpp).
+  bool keep_episodes = false;
 };
 
 // Three times the longest of a few expert demonstrations, and at least 40 steps: room to explore
@@ -78,7 +81,8 @@ class TaskEnv {
   TaskEnv& operator=(const TaskEnv&) = delete;
   TaskEnv(const TaskEnvConfig& config, std::shared_ptr<RewardFunction> reward)
       : config_(config), reward_(std::move(reward)), worlds_(config.envs), time_(config.envs, 0),
-        success_(config.envs, 0), potential_(config.envs, 0.f), reward_buf_(config.envs, 0.f) {
+        success_(config.envs, 0), potential_(config.envs, 0.f), reward_buf_(config.envs, 0.f),
+        episode_(config.envs), last_episode_(config.envs) {
     tw::task(config.task);  // validates the index
     if (config_.horizon <= 0) config_.horizon = default_horizon(config.task);
     for (std::size_t i = 0; i < config.envs; ++i) observers_.emplace_back(config.frame_size);
@@ -91,6 +95,9 @@ class TaskEnv {
   int horizon() const { return config_.horizon; }
   const tw::World& world(std::size_t i) const { return worlds_[i]; }
   std::span<const float> potentials() const { return potential_; }
+  // The worlds of environment i's last finished episode, from its start; empty before one finishes or without
+  // TaskEnvConfig::keep_episodes.
+  const std::vector<tw::World>& last_episode(std::size_t i) const { return last_episode_.at(i); }
 
   void reset(Mat<float>& obs) {
     reward_->begin(size());
@@ -112,6 +119,7 @@ class TaskEnv {
     for (std::size_t i = 0; i < n; ++i) {
       worlds_[i].step(tw::Action(std::clamp(actions[i], 0, tw::action_count - 1)));
       ++time_[i];
+      if (config_.keep_episodes) episode_[i].push_back(worlds_[i]);
       success_[i] = tw::task_success(config_.task, worlds_[i]);
       observers_[i].observe(worlds_[i], config_.task, success_[i], *reward_, obs_[i]);
     }
@@ -122,6 +130,7 @@ class TaskEnv {
       out.terminated[i] = success_[i];
       out.truncated[i] = !success_[i] && time_[i] >= config_.horizon;
       if (out.terminated[i] || out.truncated[i]) {
+        if (config_.keep_episodes) last_episode_[i] = std::move(episode_[i]);
         write_state(i, out.final_obs);
         start(i);
       }
@@ -133,6 +142,7 @@ class TaskEnv {
   void start(std::size_t i) {
     worlds_[i].reset(tw::task(config_.task).initial, tw::Rng::derive(config_.seed, ++episodes_));
     time_[i] = 0;
+    if (config_.keep_episodes) episode_[i].assign(1, worlds_[i]);
     observers_[i].observe(worlds_[i], config_.task, false, *reward_, obs_[i]);
     reward_->reset(i, obs_[i]);
   }
@@ -150,6 +160,7 @@ class TaskEnv {
   std::vector<int> time_;
   std::vector<std::uint8_t> success_;
   std::vector<float> potential_, reward_buf_;
+  std::vector<std::vector<tw::World>> episode_, last_episode_;
   std::uint64_t episodes_ = 0;
 };
 

@@ -96,6 +96,21 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
         if (reward == "sparse") CHECK(own == Approx(succeeded));  // its potential is the success itself
         if (reward == "victor-oracle") CHECK(own == oracle);      // the same reading twice
       }
+      // The escape probe, over both seeds: failed episodes (at most the 4 evaluation episodes of each), where they
+      // stopped and, per motion, the rise of both potentials along the experts' way on.
+      const auto& escape = s["escape"];
+      const int stopped = escape["stopped"], continued = escape["continued"];
+      CHECK(stopped == std::lround(8 * (1 - double(s["mean"]))));  // every failure: up to 16 are probed per run
+      CHECK(continued <= stopped);
+      int stops = 0;
+      for (const auto& [motion, m] : escape["motions"].items()) {
+        INFO(motion);
+        CHECK(tw::find_motion(motion));
+        stops += int(m["stops"]);
+        CHECK(int(m["against"]) <= int(m["steps"]));
+        if (reward == "victor-oracle") CHECK(double(m["reward_rise"]) == double(m["oracle_rise"]));
+      }
+      CHECK(stops == stopped);
     }
   }
   std::ifstream tables(out / "tables.md");
@@ -105,6 +120,8 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   CHECK(md.find("| **VICtoR** |") != std::string::npos);
   CHECK(md.find("| VICtoR, oracle MPE (ceiling) |") != std::string::npos);
   CHECK(md.find("### Where the evaluation episodes end: potential by the reward / by the oracle") != std::string::npos);
+  if (int(j["open the box"]["sparse"]["escape"]["stopped"]) > 0)
+    CHECK(md.find("### Where `sparse`'s failed episodes stop, and whether it leads on") != std::string::npos);
 
   for (const char* png : {"learning_curves.png", "potential_tasks.png", "potential_misordered.png",
                           "potential_correct_incorrect.png"}) {

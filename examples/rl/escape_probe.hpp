@@ -1,0 +1,109 @@
+// Where a policy stops short of the goal, does its reward lead on from there? Failed runs of `victor` end where
+// the learned and the oracle potential agree (issue 5's notes), so the level of the learned potential is right at
+// those states and its slope towards the goal is in question. From the last world of failed evaluation episodes
+// the task's experts carry on to the goal; along their steps, motion by motion, the reward's potential should rise
+// as victor-oracle's does. Where it falls instead, the policy met a wall it had to cross against its reward.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "experts.hpp"
+#include "replay.hpp"
+#include "task_env.hpp"
+
+namespace victor::rl {
+
+// The experts' way from `w` to the goal of `task`: the motions of its first unmet stage from the one the oracle
+// places `w` in (toyworld::task_motion_at), or that stage's first motion when that one cannot start there, then
+// every motion of the later stages whose goals do not hold yet. nullopt when the experts cannot carry on (a block
+// held part-lifted, say, is a start of no expert script) or do not reach the goal.
+inline std::optional<tw::Rollout> expert_continuation(int task, const tw::World& w, std::uint64_t seed) {
+  const auto& stages = tw::task(task).stages;
+  std::size_t first = 0;
+  while (first < stages.size() && tw::stage_goal(stages[first].kind, w)) ++first;
+  if (first == stages.size()) return std::nullopt;  // already done
+  const auto& here = stages[first].motions;
+  const tw::Motion at = tw::stage_motion_at(stages[first].kind, w).first;
+  auto from = std::find(here.begin(), here.end(), at);
+  if (from == here.end() || !tw::can_start(at, w)) from = here.begin();
+  std::vector<tw::Motion> motions(from, here.end());
+  for (std::size_t s = first + 1; s < stages.size(); ++s)
+    if (!tw::stage_goal(stages[s].kind, w)) motions.insert(motions.end(), stages[s].motions.begin(), stages[s].motions.end());
+  tw::Rollout r = tw::run_motions(w, motions, seed);
+  if (!r.success || !tw::task_success(task, r.frames.back())) return std::nullopt;
+  return r;
+}
+
+// The change of the reward's and the oracle's potential over the experts' steps within one motion.
+struct MotionRise {
+  long steps = 0;
+  long against = 0;  // steps where the oracle's potential rose and the reward's fell
+  double reward = 0, oracle = 0;
+};
+
+struct EscapeProbe {
+  int stopped = 0;    // failed evaluation episodes probed
+  int continued = 0;  // of them, those from whose last world the experts reached the goal
+  std::array<int, tw::motion_count> stops{};  // the motion the oracle places each probed last world in
+  std::array<MotionRise, tw::motion_count> motions{};
+
+  EscapeProbe& operator+=(const EscapeProbe& o) {
+    stopped += o.stopped, continued += o.continued;
+    for (int m = 0; m < tw::motion_count; ++m) {
+      stops[m] += o.stops[m];
+      motions[m].steps += o.motions[m].steps, motions[m].against += o.motions[m].against;
+      motions[m].reward += o.motions[m].reward, motions[m].oracle += o.motions[m].oracle;
+    }
+    return *this;
+  }
+};
+
+// Probes `episodes` (the worlds of failed evaluation episodes of `task`, each from its start): each is replayed with
+// its experts' continuation (expert_continuation, seeded from `seed`) appended, by `reward` and by `oracle`, and
+// every continuation step adds the change of both potentials to the motion the expert performs.
+inline EscapeProbe probe_escape(int task, std::span<const std::vector<tw::World>> episodes, RewardFunction& reward,
+                                RewardFunction& oracle, int frame_size, std::uint64_t seed) {
+  EscapeProbe probe;
+  std::vector<std::vector<tw::World>> videos;
+  std::vector<std::vector<int>> labels;  // the continuation's motion of each appended world
+  for (std::size_t e = 0; e < episodes.size(); ++e) {
+    if (episodes[e].size() < 2)
+      throw shape_error("probe_escape: episode " + std::to_string(e) + " has " + std::to_string(episodes[e].size()) +
+                        " worlds; an episode has its start and at least one step");
+    const tw::World& last = episodes[e].back();
+    const auto at = tw::task_motion_at(task, last);
+    if (!at) continue;  // it succeeded after all
+    ++probe.stopped;
+    ++probe.stops[int(at->first)];
+    const auto way = expert_continuation(task, last, tw::Rng::derive(seed, e));
+    if (!way) continue;
+    ++probe.continued;
+    videos.push_back(episodes[e]);
+    videos.back().insert(videos.back().end(), way->frames.begin() + 1, way->frames.end());
+    labels.emplace_back(way->motion.begin() + 1, way->motion.end());
+  }
+  if (videos.empty()) return probe;
+  const auto by_reward = replay_potentials(reward, videos, task, frame_size);
+  const auto by_oracle = replay_potentials(oracle, videos, task, frame_size);
+  for (std::size_t v = 0; v < videos.size(); ++v) {
+    // phi of world t is at t - 1; the episode's last world is t0, an episode has at least one step.
+    const std::size_t t0 = videos[v].size() - 1 - labels[v].size();
+    for (std::size_t k = 0; k < labels[v].size(); ++k) {
+      const std::size_t t = t0 + k + 1;
+      const double dr = double(by_reward[v][t - 1]) - double(by_reward[v][t - 2]);
+      const double dor = double(by_oracle[v][t - 1]) - double(by_oracle[v][t - 2]);
+      MotionRise& m = probe.motions[std::size_t(labels[v][k])];
+      ++m.steps;
+      m.reward += dr, m.oracle += dor;
+      m.against += dor > 0 && dr < 0;
+    }
+  }
+  return probe;
+}
+
+}  // namespace victor::rl

@@ -1,0 +1,147 @@
+// Tests for the escape probe (escape_probe.hpp): TaskEnv keeps each environment's last episode and a replay of it
+// gives the potentials the environment gave; the experts carry on to the goal from any motion's start, and not
+// from where no script starts; the probe's rises are the oracle's own when the oracle is the reward, and the
+// success alone under the sparse reward.
+#include <catch2/catch.hpp>
+
+#include <numeric>
+#include <vector>
+
+#include "escape_probe.hpp"
+#include "rewards/zoo.hpp"
+
+namespace rl = victor::rl;
+namespace tw = victor::toyworld;
+
+namespace {
+
+// The worlds of `task`'s expert video up to and including frame `last`.
+std::vector<tw::World> prefix(int task, std::uint64_t seed, std::size_t last) {
+  const auto frames = tw::run_task(task, seed).frames;
+  REQUIRE(last < frames.size());
+  return {frames.begin(), frames.begin() + std::ptrdiff_t(last) + 1};
+}
+
+// The frames of `task`'s expert video where a motion starts (its label changes), the first excepted.
+std::vector<std::size_t> motion_starts(int task, std::uint64_t seed) {
+  const tw::Rollout r = tw::run_task(task, seed);
+  std::vector<std::size_t> at;
+  for (std::size_t t = 2; t < r.frames.size(); ++t)
+    if (r.motion[t] != r.motion[t - 1]) at.push_back(t - 1);
+  return at;
+}
+
+}  // namespace
+
+TEST_CASE("TaskEnv keeps each environment's last episode, and replaying it gives the potentials it gave", "[escape]") {
+  rl::ZooSettings s;  // a victor MPE trained in moments: its potential reads frames and carries motion history
+  s.per_motion = 4;
+  s.arbitrary = 4;
+  s.mpe.train.steps = 5;
+  s.mpe.progress_bar = false;
+  const rl::RewardZoo zoo(s, {"victor"}, nullptr);
+  const int task = tw::task_index("open the drawer then open the light");
+  constexpr int horizon = 12;
+  rl::TaskEnvConfig config{.task = task, .envs = 3, .horizon = horizon, .frame_size = zoo.frame_size(), .seed = 5};
+
+  rl::TaskEnv plain(config, zoo.make("victor", task));
+  CHECK(plain.last_episode(0).empty());  // kept only when asked for
+
+  config.keep_episodes = true;
+  rl::TaskEnv env(config, zoo.make("victor", task));
+  victor::nn::Mat<float> obs;
+  env.reset(obs);
+  std::vector<tw::World> starts;
+  for (std::size_t i = 0; i < env.size(); ++i) starts.push_back(env.world(i));
+  CHECK(env.last_episode(0).empty());  // none has finished
+  std::vector<std::vector<float>> given(env.size());
+  rl::VecStep step;
+  tw::Rng rng(17);
+  for (int t = 0; t < horizon; ++t) {
+    std::vector<int> actions(env.size());
+    for (auto& a : actions) a = int(rng.next() % std::uint64_t(env.actions()));
+    env.step(actions, step);
+    for (std::size_t i = 0; i < env.size(); ++i) given[i].push_back(env.potentials()[i]);
+  }
+  std::vector<std::vector<tw::World>> episodes;
+  for (std::size_t i = 0; i < env.size(); ++i) {
+    INFO("environment " << i);
+    REQUIRE(step.truncated[i]);  // 12 random steps do not open a drawer and the light
+    const auto& e = env.last_episode(i);
+    REQUIRE(e.size() == horizon + 1);
+    CHECK(e.front().gripper().x == starts[i].gripper().x);
+    CHECK(e.front().gripper().y == starts[i].gripper().y);
+    CHECK(env.world(i).gripper().x != starts[i].gripper().x);  // the environment has started again
+    episodes.push_back(e);
+  }
+  const auto replayed = rl::replay_potentials(*zoo.make("victor", task), episodes, task, zoo.frame_size());
+  for (std::size_t i = 0; i < env.size(); ++i) {
+    REQUIRE(replayed[i].size() == given[i].size());
+    for (std::size_t t = 0; t < given[i].size(); ++t) CHECK(replayed[i][t] == Approx(given[i][t]).margin(1e-6));
+  }
+  // A shorter video in the batch keeps its own length; an empty one is refused.
+  episodes[1].resize(5);
+  CHECK(rl::replay_potentials(*zoo.make("victor", task), episodes, task, zoo.frame_size())[1].size() == 4);
+  episodes[2].clear();
+  CHECK_THROWS_WITH(rl::replay_potentials(*zoo.make("victor", task), episodes, task, zoo.frame_size()),
+                    Catch::Contains("a video has no world"));
+}
+
+TEST_CASE("the experts carry on to the goal from where any motion of a task starts", "[escape]") {
+  for (int task = 0; task < tw::task_count; ++task) {
+    const auto starts = motion_starts(task, 8);
+    for (std::size_t at : starts) {
+      INFO(tw::task_names[std::size_t(task)] << ", from frame " << at);
+      const auto way = rl::expert_continuation(task, prefix(task, 8, at).back(), 21);
+      REQUIRE(way);
+      CHECK(tw::task_success(task, way->frames.back()));
+      CHECK(way->frames.size() > 1);
+    }
+  }
+  const int pick = tw::task_index("pick the blue block");
+  const tw::Rollout demo = tw::run_task(pick, 8);
+  CHECK_FALSE(rl::expert_continuation(pick, demo.frames.back(), 21));  // done: nowhere to go
+  // Holding the block part-lifted is the start of no expert script.
+  const auto lifting = std::find_if(demo.frames.begin(), demo.frames.end(), [](const tw::World& w) {
+    return w.holding() && w.block().z > tw::geom::block_half + 0.01 && w.block().z < tw::geom::picked_height - 0.01;
+  });
+  REQUIRE(lifting != demo.frames.end());
+  CHECK_FALSE(rl::expert_continuation(pick, *lifting, 21));
+}
+
+TEST_CASE("the probe's rises are the oracle's own under the oracle, and the success alone under sparse", "[escape]") {
+  const rl::RewardZoo zoo(rl::ZooSettings{}, {"victor-oracle"}, nullptr);
+  const int task = tw::task_index("open the drawer then open the light");
+  const auto starts = motion_starts(task, 4);
+  REQUIRE(starts.size() == 2);  // pull the drawer, push the button
+  std::vector<std::vector<tw::World>> episodes;
+  for (std::size_t at : starts) episodes.push_back(prefix(task, 4, at));
+  episodes.push_back(tw::run_task(task, 4).frames);  // a success, which is not probed
+  const auto oracle = zoo.make("victor-oracle", task);
+
+  const rl::EscapeProbe same = rl::probe_escape(task, episodes, *zoo.make("victor-oracle", task), *oracle, 32, 1);
+  CHECK(same.stopped == int(starts.size()));
+  CHECK(same.continued == same.stopped);
+  CHECK(std::accumulate(same.stops.begin(), same.stops.end(), 0) == same.stopped);
+  long steps = 0;
+  double rise = 0;
+  for (const auto& m : same.motions) {
+    CHECK(m.reward == m.oracle);
+    CHECK(m.against == 0);
+    steps += m.steps, rise += m.oracle;
+  }
+  CHECK(steps > 0);
+  CHECK(rise > 0);
+  CHECK(rise < double(same.continued));  // from phi(stop) >= 0 to the goal's 1, each
+
+  const rl::EscapeProbe sparse = rl::probe_escape(task, episodes, *zoo.make("sparse", task), *oracle, 32, 1);
+  double success = 0;
+  for (const auto& m : sparse.motions) success += m.reward;
+  CHECK(success == Approx(sparse.continued));  // 0 until the goal, then 1
+  CHECK(sparse.motions[int(tw::Motion::push_button)].reward == Approx(sparse.continued));  // the last motion
+  for (std::size_t m = 0; m < same.motions.size(); ++m) CHECK(sparse.motions[m].oracle == same.motions[m].oracle);
+
+  episodes.push_back({episodes.front().front()});
+  CHECK_THROWS_WITH(rl::probe_escape(task, episodes, *oracle, *oracle, 32, 1),
+                    Catch::Contains("episode " + std::to_string(episodes.size() - 1) + " has 1 worlds"));
+}
