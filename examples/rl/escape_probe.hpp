@@ -39,11 +39,20 @@ inline std::optional<tw::Rollout> expert_continuation(int task, const tw::World&
   return r;
 }
 
-// The change of the reward's and the oracle's potential over the experts' steps within one motion.
+// A fall of the reward's potential by more than this below its best since the stop (the potential spans [0, 1]
+// over the task) is a wall.
+inline constexpr double escape_wall = 0.05;
+
+// The change of the reward's and the oracle's potential over the experts' steps within one motion, and the walls
+// whose foot lies in it.
 struct MotionRise {
   long steps = 0;
   long against = 0;  // steps where the oracle's potential rose and the reward's fell
   double reward = 0, oracle = 0;
+  // Continuations whose reward potential fell most, by more than escape_wall, at a step of this motion (a wall in
+  // their way: the largest fall below its best since the stop), and those falls summed.
+  int walls = 0;
+  double wall_height = 0;
 };
 
 struct EscapeProbe {
@@ -58,6 +67,7 @@ struct EscapeProbe {
       stops[m] += o.stops[m];
       motions[m].steps += o.motions[m].steps, motions[m].against += o.motions[m].against;
       motions[m].reward += o.motions[m].reward, motions[m].oracle += o.motions[m].oracle;
+      motions[m].walls += o.motions[m].walls, motions[m].wall_height += o.motions[m].wall_height;
     }
     return *this;
   }
@@ -93,6 +103,8 @@ inline EscapeProbe probe_escape(int task, std::span<const std::vector<tw::World>
   for (std::size_t v = 0; v < videos.size(); ++v) {
     // phi of world t is at t - 1; the episode's last world is t0, an episode has at least one step.
     const std::size_t t0 = videos[v].size() - 1 - labels[v].size();
+    double best = by_reward[v][t0 - 1], wall = 0;
+    int foot = -1;
     for (std::size_t k = 0; k < labels[v].size(); ++k) {
       const std::size_t t = t0 + k + 1;
       const double dr = double(by_reward[v][t - 1]) - double(by_reward[v][t - 2]);
@@ -101,6 +113,12 @@ inline EscapeProbe probe_escape(int task, std::span<const std::vector<tw::World>
       ++m.steps;
       m.reward += dr, m.oracle += dor;
       m.against += dor > 0 && dr < 0;
+      best = std::max(best, double(by_reward[v][t - 1]));
+      if (best - by_reward[v][t - 1] > wall) wall = best - by_reward[v][t - 1], foot = labels[v][k];
+    }
+    if (wall > escape_wall) {
+      ++probe.motions[std::size_t(foot)].walls;
+      probe.motions[std::size_t(foot)].wall_height += wall;
     }
   }
   return probe;

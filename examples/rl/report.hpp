@@ -36,8 +36,8 @@ inline Outcomes outcomes(const std::vector<RunResult>& runs) {
   return o;
 }
 
-// {"stopped", "continued", "motions": {motion: {"stops", "steps", "reward_rise", "oracle_rise", "against"}}}, the
-// motions where a probed episode stopped or an expert stepped.
+// {"stopped", "continued", "motions": {motion: {"stops", "steps", "reward_rise", "oracle_rise", "against", "walls",
+// "wall_height"}}}, the motions where a probed episode stopped or an expert stepped.
 inline nlohmann::ordered_json escape_json(const EscapeProbe& p) {
   nlohmann::ordered_json motions = nlohmann::ordered_json::object();
   for (int m = 0; m < tw::motion_count; ++m) {
@@ -45,7 +45,8 @@ inline nlohmann::ordered_json escape_json(const EscapeProbe& p) {
     if (p.stops[std::size_t(m)] == 0 && r.steps == 0) continue;
     motions[std::string(tw::description(tw::Motion(m)))] = {{"stops", p.stops[std::size_t(m)]}, {"steps", r.steps},
                                                             {"reward_rise", r.reward}, {"oracle_rise", r.oracle},
-                                                            {"against", r.against}};
+                                                            {"against", r.against}, {"walls", r.walls},
+                                                            {"wall_height", r.wall_height}};
   }
   return {{"stopped", p.stopped}, {"continued", p.continued}, {"motions", std::move(motions)}};
 }
@@ -129,14 +130,16 @@ inline bool escape_table(std::string& md, const Outcomes& o, const std::string& 
   if (p.stopped == 0) return false;
   md += "### Where `" + reward + "`'s failed episodes stop, and whether it leads on (" + std::to_string(p.stopped) +
         " probed, " + std::to_string(p.continued) + " carried on to the goal by the experts)\n\n"
-        "| motion | stops | expert steps | potential rise by the reward | by the oracle | steps against the oracle |\n"
-        "|---|---|---|---|---|---|\n";
+        "| motion | stops | expert steps | potential rise by the reward | by the oracle | steps against the oracle | "
+        "walls (mean height) |\n"
+        "|---|---|---|---|---|---|---|\n";
   for (int m = 0; m < tw::motion_count; ++m) {
     const MotionRise& r = p.motions[std::size_t(m)];
     if (p.stops[std::size_t(m)] == 0 && r.steps == 0) continue;
     char buf[160];
-    std::snprintf(buf, sizeof buf, " | %d | %ld | %+.3f | %+.3f | %.0f%% |\n", p.stops[std::size_t(m)], r.steps,
-                  r.reward, r.oracle, r.steps ? 100.0 * double(r.against) / double(r.steps) : 0.0);
+    std::snprintf(buf, sizeof buf, " | %d | %ld | %+.3f | %+.3f | %.0f%% | %d (%.2f) |\n", p.stops[std::size_t(m)],
+                  r.steps, r.reward, r.oracle, r.steps ? 100.0 * double(r.against) / double(r.steps) : 0.0, r.walls,
+                  r.walls ? r.wall_height / r.walls : 0.0);
     md += "| " + std::string(tw::description(tw::Motion(m))) + buf;
   }
   md += "\n";
@@ -185,13 +188,17 @@ inline void write_tables_markdown(const std::filesystem::path& path, const Outco
         "settles where the reward overrates the state.\n\n";
   bool probed = false;
   for (const auto& n : reward_names()) probed = detail::escape_table(md, o, n) || probed;
+  char wall[16];
+  std::snprintf(wall, sizeof wall, "%.2f", escape_wall);
   if (probed)
     md += "From the last world of up to " + std::to_string(ExperimentSettings{}.escape_episodes) +
         " failed evaluation episodes per run, the task's experts carry on to the goal (escape_probe.hpp). \"stops\": "
         "the motion the oracle places those worlds in; the rises sum each potential's change over the experts' steps "
         "in that motion, summed over tasks and seeds; \"against\": the share of those steps where the oracle's "
-        "potential rose and the reward's fell. A rise well below the oracle's, or many steps against it, is a wall "
-        "between where the policies stop and the goal.\n";
+        "potential rose and the reward's fell; \"walls\": the continuations whose reward potential falls by more than " +
+        std::string(wall) + " below its best since the stop, counted at the motion of their deepest fall, with its mean depth. A "
+        "rise well below the oracle's, many steps against it or many walls stand between where the policies stop and "
+        "the goal.\n";
   std::ofstream out(path);
   out << md;
   if (!out) throw io_error("cannot write '" + path.string() + "'");

@@ -1,7 +1,7 @@
 // Tests for the escape probe (escape_probe.hpp): TaskEnv keeps each environment's last episode and a replay of it
 // gives the potentials the environment gave; the experts carry on to the goal from any motion's start, and not
 // from where no script starts; the probe's rises are the oracle's own when the oracle is the reward, and the
-// success alone under the sparse reward.
+// success alone under the sparse reward, and a wall is found where the reward falls.
 #include <catch2/catch.hpp>
 
 #include <numeric>
@@ -30,6 +30,20 @@ std::vector<std::size_t> motion_starts(int task, std::uint64_t seed) {
     if (r.motion[t] != r.motion[t - 1]) at.push_back(t - 1);
   return at;
 }
+
+// phi = 0.5 up to world `stop` of the episode, 0.2 at the next and 0.6 after: a wall of 0.3 at the first step on.
+struct WallReward final : rl::RewardFunction {
+  explicit WallReward(std::size_t stop) : stop(stop) {}
+  bool needs_frames() const override { return false; }
+  void begin(std::size_t) override {}
+  void reset(std::size_t, const victor::Observation&) override { t = 0; }
+  void step(std::span<const victor::Observation>, std::span<float> reward, std::span<float> potential) override {
+    ++t;
+    reward[0] = 0;
+    potential[0] = t <= stop ? 0.5f : t == stop + 1 ? 0.2f : 0.6f;
+  }
+  std::size_t stop, t = 0;
+};
 
 }  // namespace
 
@@ -140,6 +154,22 @@ TEST_CASE("the probe's rises are the oracle's own under the oracle, and the succ
   CHECK(success == Approx(sparse.continued));  // 0 until the goal, then 1
   CHECK(sparse.motions[int(tw::Motion::push_button)].reward == Approx(sparse.continued));  // the last motion
   for (std::size_t m = 0; m < same.motions.size(); ++m) CHECK(sparse.motions[m].oracle == same.motions[m].oracle);
+
+  for (const auto& m : sparse.motions) CHECK(m.walls == 0);  // it never falls
+
+  // A fall of 0.3 below the potential at the stop is one wall, at the motion of the experts' first step.
+  const std::vector<std::vector<tw::World>> one{episodes.front()};
+  WallReward walled(one.front().size() - 1);
+  const rl::EscapeProbe w = rl::probe_escape(task, one, walled, *oracle, 32, 1);
+  REQUIRE(w.continued == 1);
+  int walls = 0;
+  double height = 0;
+  for (const auto& m : w.motions) {
+    walls += m.walls, height += m.wall_height;
+    if (m.walls) CHECK(m.steps > 0);
+  }
+  CHECK(walls == 1);
+  CHECK(height == Approx(0.3).margin(1e-6));
 
   episodes.push_back({episodes.front().front()});
   CHECK_THROWS_WITH(rl::probe_escape(task, episodes, *oracle, *oracle, 32, 1),

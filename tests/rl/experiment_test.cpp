@@ -102,15 +102,18 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
       const int stopped = escape["stopped"], continued = escape["continued"];
       CHECK(stopped == std::lround(8 * (1 - double(s["mean"]))));  // every failure: up to 16 are probed per run
       CHECK(continued <= stopped);
-      int stops = 0;
+      int stops = 0, walls = 0;
       for (const auto& [motion, m] : escape["motions"].items()) {
         INFO(motion);
         CHECK(tw::find_motion(motion));
         stops += int(m["stops"]);
+        walls += int(m["walls"]);  // at most one per continuation, of at least escape_wall
+        CHECK(double(m["wall_height"]) >= rl::escape_wall * int(m["walls"]));
         CHECK(int(m["against"]) <= int(m["steps"]));
         if (reward == "victor-oracle") CHECK(double(m["reward_rise"]) == double(m["oracle_rise"]));
       }
       CHECK(stops == stopped);
+      CHECK(walls <= continued);
     }
   }
   std::ifstream tables(out / "tables.md");
