@@ -73,6 +73,20 @@ struct EscapeProbe {
   }
 };
 
+// All the walls of a probe, and the motion where most of them stand (the first of a tie; nullopt without any).
+inline int wall_count(const EscapeProbe& p) {
+  int n = 0;
+  for (const auto& m : p.motions) n += m.walls;
+  return n;
+}
+inline std::optional<tw::Motion> most_walled(const EscapeProbe& p) {
+  int best = 0;
+  std::optional<tw::Motion> at;
+  for (int m = 0; m < tw::motion_count; ++m)
+    if (p.motions[std::size_t(m)].walls > best) best = p.motions[std::size_t(m)].walls, at = tw::Motion(m);
+  return at;
+}
+
 // Probes `episodes` (the worlds of failed evaluation episodes of `task`, each from its start): each is replayed with
 // its experts' continuation (expert_continuation, seeded from `seed`) appended, by `reward` and by `oracle`, and
 // every continuation step adds the change of both potentials to the motion the expert performs.

@@ -170,6 +170,14 @@ TEST_CASE("the probe's rises are the oracle's own under the oracle, and the succ
   }
   CHECK(walls == 1);
   CHECK(height == Approx(0.3).margin(1e-6));
+  CHECK(rl::wall_count(w) == 1);
+  REQUIRE(rl::most_walled(w));
+  CHECK(w.motions[std::size_t(*rl::most_walled(w))].walls == 1);
+  CHECK_FALSE(rl::most_walled(sparse));
+  rl::EscapeProbe two = w;
+  two.motions[int(tw::Motion::push_button)].walls = 2;
+  CHECK(rl::most_walled(two) == tw::Motion::push_button);
+  CHECK(rl::wall_count(two) == 3);
 
   episodes.push_back({episodes.front().front()});
   CHECK_THROWS_WITH(rl::probe_escape(task, episodes, *oracle, *oracle, 32, 1),

@@ -69,6 +69,14 @@ int run(const std::vector<std::string>& argv) {
   std::printf("success rate with victor-oracle (the ceiling of a perfect MPE): %.2f\n", runs[2].success);
   std::printf("victor's evaluation episodes end at potential %.2f by the victor reward and %.2f by the oracle (1 = done)\n",
               runs[0].end_potential, runs[0].end_oracle_potential);
+  const rl::EscapeProbe& probe = runs[0].escape;
+  if (const auto at = rl::most_walled(probe)) {
+    const rl::MotionRise& m = probe.motions[std::size_t(*at)];
+    std::printf("from where %d of its failed episodes stop, the experts' way on to the goal meets a fall of the victor "
+                "reward in %d, most at \"%s\" (%d, %.2f deep on average)\n",
+                probe.continued, rl::wall_count(probe), std::string(tw::description(*at)).c_str(), m.walls,
+                m.wall_height / m.walls);
+  }
   std::printf("figures: %s, %s (%.0f s in all)\n", (out / "potential.png").string().c_str(),
               (out / "learning_curves.png").string().c_str(), elapsed());
   return 0;
