@@ -19,20 +19,19 @@
 namespace victor::rl {
 
 // The experts' way from `w` to the goal of `task`: the motions of its first unmet stage from the one the oracle
-// places `w` in (toyworld::task_motion_at), or that stage's first motion when that one cannot start there, then
+// places `w` in (toyworld::stage_motion_at), or that stage's first motion when that one cannot start there, then
 // every motion of the later stages whose goals do not hold yet. nullopt when the experts cannot carry on (a block
 // held part-lifted, say, is a start of no expert script) or do not reach the goal.
 inline std::optional<tw::Rollout> expert_continuation(int task, const tw::World& w, std::uint64_t seed) {
+  const auto first = tw::first_unmet_stage(task, w);
+  if (!first) return std::nullopt;  // already done
   const auto& stages = tw::task(task).stages;
-  std::size_t first = 0;
-  while (first < stages.size() && tw::stage_goal(stages[first].kind, w)) ++first;
-  if (first == stages.size()) return std::nullopt;  // already done
-  const auto& here = stages[first].motions;
-  const tw::Motion at = tw::stage_motion_at(stages[first].kind, w).first;
+  const auto& here = stages[*first].motions;
+  const tw::Motion at = tw::stage_motion_at(stages[*first].kind, w).first;
   auto from = std::find(here.begin(), here.end(), at);
   if (from == here.end() || !tw::can_start(at, w)) from = here.begin();
   std::vector<tw::Motion> motions(from, here.end());
-  for (std::size_t s = first + 1; s < stages.size(); ++s)
+  for (std::size_t s = *first + 1; s < stages.size(); ++s)
     if (!tw::stage_goal(stages[s].kind, w)) motions.insert(motions.end(), stages[s].motions.begin(), stages[s].motions.end());
   tw::Rollout r = tw::run_motions(w, motions, seed);
   if (!r.success || !tw::task_success(task, r.frames.back())) return std::nullopt;
@@ -53,6 +52,12 @@ struct MotionRise {
   // their way: the largest fall below its best since the stop), and those falls summed.
   int walls = 0;
   double wall_height = 0;
+
+  MotionRise& operator+=(const MotionRise& o) {
+    steps += o.steps, against += o.against, reward += o.reward, oracle += o.oracle;
+    walls += o.walls, wall_height += o.wall_height;
+    return *this;
+  }
 };
 
 struct EscapeProbe {
@@ -61,14 +66,12 @@ struct EscapeProbe {
   std::array<int, tw::motion_count> stops{};  // the motion the oracle places each probed last world in
   std::array<MotionRise, tw::motion_count> motions{};
 
+  // A probed episode stopped in motion m or an expert stepped in it.
+  bool touched(int m) const { return stops[std::size_t(m)] > 0 || motions[std::size_t(m)].steps > 0; }
+
   EscapeProbe& operator+=(const EscapeProbe& o) {
     stopped += o.stopped, continued += o.continued;
-    for (int m = 0; m < tw::motion_count; ++m) {
-      stops[m] += o.stops[m];
-      motions[m].steps += o.motions[m].steps, motions[m].against += o.motions[m].against;
-      motions[m].reward += o.motions[m].reward, motions[m].oracle += o.motions[m].oracle;
-      motions[m].walls += o.motions[m].walls, motions[m].wall_height += o.motions[m].wall_height;
-    }
+    for (std::size_t m = 0; m < stops.size(); ++m) stops[m] += o.stops[m], motions[m] += o.motions[m];
     return *this;
   }
 };

@@ -116,10 +116,12 @@ inline Summary summarise(const std::vector<double>& xs) {
   return s;
 }
 
-// Runs every (task, reward, seed) on `threads` threads, printing a line per finished run.
+// Runs every (task, reward, seed) on `threads` threads, printing a line per finished run. The PPO seeds are
+// first_seed .. first_seed + seeds - 1; a run depends on its own seed only, so a row can be extended by more seeds
+// without re-running the ones it has.
 inline std::vector<RunResult> run_experiment(const std::vector<int>& tasks, const std::vector<std::string>& rewards,
-                                             int seeds, const RewardZoo& zoo, const ExperimentSettings& s,
-                                             std::FILE* log) {
+                                             int first_seed, int seeds, const RewardZoo& zoo,
+                                             const ExperimentSettings& s, std::FILE* log) {
   struct Job {
     int task, seed;
     std::string reward;
@@ -128,7 +130,7 @@ inline std::vector<RunResult> run_experiment(const std::vector<int>& tasks, cons
   std::vector<Job> jobs;
   for (int t : tasks)
     for (const auto& r : rewards)
-      for (int k = 0; k < seeds; ++k) jobs.push_back({t, k, r, double(table8_budget(t))});
+      for (int k = first_seed; k < first_seed + seeds; ++k) jobs.push_back({t, k, r, double(table8_budget(t))});
   // Longest first keeps both cores busy until the end.
   std::stable_sort(jobs.begin(), jobs.end(), [](const Job& a, const Job& b) { return a.cost > b.cost; });
   double total_cost = 0;

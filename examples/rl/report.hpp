@@ -22,9 +22,8 @@ namespace victor::rl {
 
 using Results = std::map<int, std::map<std::string, Summary>>;
 
-// Per task and reward over seeds: the success rate (the paper's tables) and where the evaluation episodes end
-// (RunResult::end_potential and end_oracle_potential).
-// The escape probes of the runs are summed over seeds.
+// Per task and reward: over seeds, the success rate (the paper's tables), where the evaluation episodes end
+// (RunResult::end_potential and end_oracle_potential) and the sum of the runs' escape probes.
 struct Outcomes {
   Results success, end_potential, end_oracle_potential;
   std::map<int, std::map<std::string, EscapeProbe>> escape;
@@ -41,8 +40,8 @@ inline Outcomes outcomes(const std::vector<RunResult>& runs) {
 inline nlohmann::ordered_json escape_json(const EscapeProbe& p) {
   nlohmann::ordered_json motions = nlohmann::ordered_json::object();
   for (int m = 0; m < tw::motion_count; ++m) {
+    if (!p.touched(m)) continue;
     const MotionRise& r = p.motions[std::size_t(m)];
-    if (p.stops[std::size_t(m)] == 0 && r.steps == 0) continue;
     motions[std::string(tw::description(tw::Motion(m)))] = {{"stops", p.stops[std::size_t(m)]}, {"steps", r.steps},
                                                             {"reward_rise", r.reward}, {"oracle_rise", r.oracle},
                                                             {"against", r.against}, {"walls", r.walls},
@@ -134,8 +133,8 @@ inline bool escape_table(std::string& md, const Outcomes& o, const std::string& 
         "walls (mean height) |\n"
         "|---|---|---|---|---|---|---|\n";
   for (int m = 0; m < tw::motion_count; ++m) {
+    if (!p.touched(m)) continue;
     const MotionRise& r = p.motions[std::size_t(m)];
-    if (p.stops[std::size_t(m)] == 0 && r.steps == 0) continue;
     char buf[160];
     std::snprintf(buf, sizeof buf, " | %d | %ld | %+.3f | %+.3f | %.0f%% | %d (%.2f) |\n", p.stops[std::size_t(m)],
                   r.steps, r.reward, r.oracle, r.steps ? 100.0 * double(r.against) / double(r.steps) : 0.0, r.walls,
@@ -148,9 +147,10 @@ inline bool escape_table(std::string& md, const Outcomes& o, const std::string& 
 
 }  // namespace detail
 
-// Tables 1 (one stage, more motions), 2 (more stages), 3 (ablation), every task × reward run, and where the
-// evaluation episodes of every run end.
-inline void write_tables_markdown(const std::filesystem::path& path, const Outcomes& o, const std::string& command) {
+// Tables 1 (one stage, more motions), 2 (more stages), 3 (ablation), every task × reward run, where the
+// evaluation episodes of every run end, and the escape probes of up to `escape_episodes` failed episodes per run.
+inline void write_tables_markdown(const std::filesystem::path& path, const Outcomes& o, const std::string& command,
+                                  int escape_episodes) {
   const Results& r = o.success;
   std::string md = "# Success rates (mean ± std over seeds)\n\nProduced by: `" + command + "`\n\n";
   const std::vector<std::pair<std::string, std::string>> t1 = {
@@ -191,7 +191,7 @@ inline void write_tables_markdown(const std::filesystem::path& path, const Outco
   char wall[16];
   std::snprintf(wall, sizeof wall, "%.2f", escape_wall);
   if (probed)
-    md += "From the last world of up to " + std::to_string(ExperimentSettings{}.escape_episodes) +
+    md += "From the last world of up to " + std::to_string(escape_episodes) +
         " failed evaluation episodes per run, the task's experts carry on to the goal (escape_probe.hpp). \"stops\": "
         "the motion the oracle places those worlds in; the rises sum each potential's change over the experts' steps "
         "in that motion, summed over tasks and seeds; \"against\": the share of those steps where the oracle's "

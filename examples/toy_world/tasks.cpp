@@ -139,10 +139,17 @@ std::pair<Motion, float> stage_motion_at(StageKind kind, const World& w) {
   return reach_block;
 }
 
-std::optional<std::pair<Motion, float>> task_motion_at(int index, const World& w) {
-  for (const auto& s : task(index).stages)
-    if (!stage_goal(s.kind, w)) return stage_motion_at(s.kind, w);
+std::optional<std::size_t> first_unmet_stage(int index, const World& w) {
+  const auto& stages = task(index).stages;
+  for (std::size_t s = 0; s < stages.size(); ++s)
+    if (!stage_goal(stages[s].kind, w)) return s;
   return std::nullopt;
+}
+
+std::optional<std::pair<Motion, float>> task_motion_at(int index, const World& w) {
+  const auto s = first_unmet_stage(index, w);
+  if (!s) return std::nullopt;
+  return stage_motion_at(task(index).stages[*s].kind, w);
 }
 
 }  // namespace victor::toyworld

@@ -42,7 +42,9 @@ bool task_success(int index, const World& w);
 // annotates any state a policy reaches, so that the oracle VICtoR potential (what a perfect Motion
 // Progress Evaluator would give) can score PPO's episodes.
 std::pair<Motion, float> stage_motion_at(StageKind kind, const World& w);
-// The same within the task's first stage whose goal does not hold; nullopt once every goal holds.
+// The position in the task's stages of its first stage whose goal does not hold; nullopt once every goal holds.
+std::optional<std::size_t> first_unmet_stage(int index, const World& w);
+// stage_motion_at within that stage.
 std::optional<std::pair<Motion, float>> task_motion_at(int index, const World& w);
 
 }  // namespace victor::toyworld

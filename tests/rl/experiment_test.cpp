@@ -136,12 +136,37 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
     CHECK(ink > 0.02);  // axes, text and curves
     CHECK(ink < 0.6);   // and mostly background
   }
+
+  // A run depends on its own PPO seed alone: seed 1 on its own (--first-seed 1) ends its episodes where it did as
+  // the second of two. --escape-episodes bounds the probe, and tables.md says the bound it used.
+  const fs::path more = fs::temp_directory_path() / "victor_rl_experiment_test_more";
+  fs::remove_all(more);
+  REQUIRE(run_command("experiment --tasks " + tasks + " --rewards victor-oracle --seeds 1 --first-seed 1 --escape-episodes 1 "
+                      "--steps-scale 0.01 --envs 4 --eval-episodes 4 --per-motion 4 --per-task 3 --reward-steps 5 --out " +
+                      more.string()) == 0);
+  std::ifstream more_in(more / "results.json");
+  const auto k = nlohmann::json::parse(more_in);
+  for (const char* task : {"reach the blue block", "open the box"}) {
+    INFO(task);
+    const auto& one = k[task]["victor-oracle"];
+    REQUIRE(one["per_seed"].size() == 1);
+    CHECK(double(one["end_oracle_potential"]["per_seed"][0]) ==
+          double(j[task]["victor-oracle"]["end_oracle_potential"]["per_seed"][1]));
+    CHECK(int(one["escape"]["stopped"]) <= 1);
+  }
+  std::ifstream more_tables(more / "tables.md");
+  const std::string more_md((std::istreambuf_iterator<char>(more_tables)), std::istreambuf_iterator<char>());
+  if (int(k["open the box"]["victor-oracle"]["escape"]["stopped"]) > 0)
+    CHECK(more_md.find("From the last world of up to 1 failed evaluation episodes per run") != std::string::npos);
+  fs::remove_all(more);
   fs::remove_all(out);
 }
 
 TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command("experiment") == 2);
   CHECK(run_command("experiment --tasks all --rewards sparse --seeds 0 --out /tmp/x") == 2);
+  CHECK(run_command("experiment --tasks all --rewards sparse --seeds 1 --first-seed -1 --out /tmp/x") == 2);
+  CHECK(run_command("experiment --tasks all --rewards sparse --seeds 1 --escape-episodes -1 --out /tmp/x") == 2);
   CHECK(run_command("experiment --tasks all --rewards sparse --seeds 1 --out /tmp/x --bogus 1") == 2);
   CHECK(run_command("experiment --tasks \"fly to the moon\" --rewards sparse --seeds 1 --out /tmp/victor_rl_x") == 1);
   CHECK(run_command("experiment --tasks all --rewards telepathy --seeds 1 --out /tmp/victor_rl_x") == 1);
@@ -185,7 +210,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
       rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
                           "--progress-contrast", "0.25", "--calibrated-progress", "0.8", "--handover-starts", "0.5",
                           "--decoys", "12", "--first-motion-entry", "--envs", "3", "--ppo-lr", "1e-4",
-                          "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005", "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32"},
+                          "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005", "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32",
+                          "--escape-episodes", "3"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);
   CHECK(o.experiment.ppo.lr == 1e-4);
@@ -194,6 +220,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.experiment.ppo.epochs == 4);
   CHECK(o.experiment.ppo.steps_per_env == 64);
   CHECK(o.experiment.ppo.minibatch == 32);
+  CHECK(o.experiment.escape_episodes == 3);
   CHECK(o.zoo.shaping_gamma == Approx(0.9f));
   CHECK(o.zoo.mpe.train.weights.progress_contrast == 0.25);
   CHECK(o.zoo.mpe.calibrated_progress == 0.8f);

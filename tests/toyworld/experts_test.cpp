@@ -2,7 +2,9 @@
 // rollouts, arbitrary movements and misordered videos.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "experts.hpp"
@@ -131,6 +133,39 @@ TEST_CASE("every task expert succeeds on all 11 tasks, following Table 7's motio
       CHECK(next == motions.size());
       CHECK(r.progress.back() == 1.0f);
     }
+  }
+}
+
+TEST_CASE("along a task expert's rollout the first unmet stage runs through the stages in order", "[toyworld][tasks]") {
+  for (int t = 0; t < task_count; ++t) {
+    const auto& stages = task(t).stages;
+    auto stage_of = [&](Motion m) {  // the position of the stage the motion belongs to; the count if none
+      std::size_t s = 0;
+      while (s < stages.size() &&
+             std::find(stages[s].motions.begin(), stages[s].motions.end(), m) == stages[s].motions.end())
+        ++s;
+      return s;
+    };
+    const Rollout r = run_task(t, 7);
+    INFO(task_names[t]);
+    REQUIRE(r.success);
+    CHECK(first_unmet_stage(t, r.frames.front()) == std::optional<std::size_t>(0));
+    CHECK_FALSE(first_unmet_stage(t, r.frames.back()));
+    CHECK_FALSE(task_motion_at(t, r.frames.back()));
+    std::size_t last = 0;
+    for (std::size_t k = 0; k + 1 < r.frames.size(); ++k) {
+      INFO("frame " << k);
+      const auto s = first_unmet_stage(t, r.frames[k]);
+      CHECK(!s == task_success(t, r.frames[k]));
+      if (!s) continue;  // an expert may carry its last motion on past the goal
+      CHECK(*s >= last);  // a met stage stays met
+      last = *s;
+      // The expert works on that stage or finishes a motion of an earlier one, and the oracle reads the world
+      // within that stage.
+      CHECK(stage_of(Motion(r.motion[k + 1])) <= *s);
+      CHECK(stage_of(task_motion_at(t, r.frames[k])->first) == *s);
+    }
+    CHECK(last == stages.size() - 1);
   }
 }
 

@@ -18,10 +18,11 @@ using namespace victor;
 
 int run(const std::vector<std::string>& argv) {
   namespace tw = victor::toyworld;
-  const tw::cli::Args a = rl::shared_options(argv, {"--tasks", "--rewards", "--seeds", "--out", "--per-task"});
+  const tw::cli::Args a =
+      rl::shared_options(argv, {"--tasks", "--rewards", "--seeds", "--first-seed", "--out", "--per-task"});
   const std::string task_list = a.required("--tasks"), out = a.required("--out");
   const std::vector<std::string> rewards = tw::cli::split_list(a.required("--rewards"));
-  const int seeds = a.number("--seeds", 3, 1, 100);
+  const int seeds = a.number("--seeds", 3, 1, 100), first_seed = a.number("--first-seed", 0, 0, 1000000);
   std::vector<int> tasks;
   if (task_list == "all")
     for (int t = 0; t < tw::task_count; ++t) tasks.push_back(t);
@@ -34,17 +35,18 @@ int run(const std::vector<std::string>& argv) {
 
   const auto start = std::chrono::steady_clock::now();
   std::filesystem::create_directories(out);
-  std::fprintf(stderr, "experiment: %zu tasks x %zu rewards x %d seeds on %d threads, steps scale %g\n", tasks.size(),
-               rewards.size(), seeds, options.experiment.threads, options.experiment.steps_scale);
+  std::fprintf(stderr, "experiment: %zu tasks x %zu rewards x %d seeds (from %d) on %d threads, steps scale %g\n",
+               tasks.size(), rewards.size(), seeds, first_seed, options.experiment.threads,
+               options.experiment.steps_scale);
   const rl::RewardZoo zoo(options.zoo, rewards, &std::cerr);
-  const auto runs = rl::run_experiment(tasks, rewards, seeds, zoo, options.experiment, stderr);
+  const auto runs = rl::run_experiment(tasks, rewards, first_seed, seeds, zoo, options.experiment, stderr);
   const rl::Outcomes results = rl::outcomes(runs);
 
   std::string command = "victor-toyworld experiment";
   for (const auto& s : argv) command += " " + (s.find(' ') != std::string::npos ? "\"" + s + "\"" : s);
   const std::filesystem::path dir(out);
   rl::write_results_json(dir / "results.json", results);
-  rl::write_tables_markdown(dir / "tables.md", results, command);
+  rl::write_tables_markdown(dir / "tables.md", results, command, options.experiment.escape_episodes);
   rl::write_learning_curves(dir / "learning_curves.png", runs, tasks, rewards);
   std::fprintf(stderr, "writing potential-curve figures ...\n");
   rl::write_potential_figures(dir, zoo, rewards);
@@ -54,7 +56,7 @@ int run(const std::vector<std::string>& argv) {
 }
 
 const std::string usage =
-    "--tasks all|\"TASK,TASK,...\" --rewards \"NAME,...\" --seeds K --out DIR [--per-task N] " +
+    "--tasks all|\"TASK,TASK,...\" --rewards \"NAME,...\" --seeds K --out DIR [--first-seed S] [--per-task N] " +
     std::string(rl::shared_options_usage);
 
 }  // namespace
