@@ -13,8 +13,10 @@
 #include <vector>
 
 #include "experts.hpp"
+#include "observation.hpp"
 #include "replay.hpp"
 #include "task_env.hpp"
+#include "victor/knowledge/schema_json.hpp"
 
 namespace victor::rl {
 
@@ -52,10 +54,16 @@ struct MotionRise {
   // their way: the largest fall below its best since the stop), and those falls summed.
   int walls = 0;
   double wall_height = 0;
+  // At those walls' tops (the step of the best the fall is measured from), the motion the reward read there
+  // (RewardFunction::motion_read; nothing for a reward that reads none), and how many of those readings differ
+  // from the motion the oracle places the world in.
+  std::array<int, tw::motion_count> top_read{};
+  int top_misread = 0;
 
   MotionRise& operator+=(const MotionRise& o) {
     steps += o.steps, against += o.against, reward += o.reward, oracle += o.oracle;
-    walls += o.walls, wall_height += o.wall_height;
+    walls += o.walls, wall_height += o.wall_height, top_misread += o.top_misread;
+    for (std::size_t m = 0; m < top_read.size(); ++m) top_read[m] += o.top_read[m];
     return *this;
   }
 };
@@ -115,12 +123,15 @@ inline EscapeProbe probe_escape(int task, std::span<const std::vector<tw::World>
     labels.emplace_back(way->motion.begin() + 1, way->motion.end());
   }
   if (videos.empty()) return probe;
-  const auto by_reward = replay_potentials(reward, videos, task, frame_size);
+  std::vector<std::vector<std::optional<MotionId>>> reads;
+  const auto by_reward = replay_potentials(reward, videos, task, frame_size, &reads);
   const auto by_oracle = replay_potentials(oracle, videos, task, frame_size);
+  const tw::SchemaMap schema(*schemas::paper_sim());
   for (std::size_t v = 0; v < videos.size(); ++v) {
     // phi of world t is at t - 1; the episode's last world is t0, an episode has at least one step.
     const std::size_t t0 = videos[v].size() - 1 - labels[v].size();
     double best = by_reward[v][t0 - 1], wall = 0;
+    std::size_t best_at = t0, top = t0;
     int foot = -1;
     for (std::size_t k = 0; k < labels[v].size(); ++k) {
       const std::size_t t = t0 + k + 1;
@@ -130,12 +141,19 @@ inline EscapeProbe probe_escape(int task, std::span<const std::vector<tw::World>
       ++m.steps;
       m.reward += dr, m.oracle += dor;
       m.against += dor > 0 && dr < 0;
-      best = std::max(best, double(by_reward[v][t - 1]));
-      if (best - by_reward[v][t - 1] > wall) wall = best - by_reward[v][t - 1], foot = labels[v][k];
+      if (by_reward[v][t - 1] > best) best = by_reward[v][t - 1], best_at = t;
+      if (best - by_reward[v][t - 1] > wall) wall = best - by_reward[v][t - 1], foot = labels[v][k], top = best_at;
     }
     if (wall > escape_wall) {
-      ++probe.motions[std::size_t(foot)].walls;
-      probe.motions[std::size_t(foot)].wall_height += wall;
+      MotionRise& m = probe.motions[std::size_t(foot)];
+      ++m.walls;
+      m.wall_height += wall;
+      if (const auto read = reads[v][top - 1]) {
+        const auto as = schema.toy_motion(*read);
+        if (as) ++m.top_read[std::size_t(*as)];
+        const auto there = tw::task_motion_at(task, videos[v][top]);
+        m.top_misread += !as || !there || there->first != *as;
+      }
     }
   }
   return probe;

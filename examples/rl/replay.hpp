@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -14,10 +15,11 @@ namespace victor::rl {
 // phi of `reward` along each of `videos` (world snapshots of `task`), all scored in one batch as TaskEnv scores
 // its environments: a video's first world starts its episode (reset) and every later one is a step, so
 // out[i][t - 1] is phi of videos[i][t]. A video that ends before the longest repeats its last world, whose
-// potentials are dropped.
-inline std::vector<std::vector<float>> replay_potentials(RewardFunction& reward,
-                                                         std::span<const std::vector<tw::World>> videos, int task,
-                                                         int frame_size) {
+// potentials are dropped. With `reads`, (*reads)[i][t - 1] is the motion the reward read at that step
+// (RewardFunction::motion_read).
+inline std::vector<std::vector<float>> replay_potentials(
+    RewardFunction& reward, std::span<const std::vector<tw::World>> videos, int task, int frame_size,
+    std::vector<std::vector<std::optional<MotionId>>>* reads = nullptr) {
   const std::size_t n = videos.size();
   std::size_t longest = 0;
   for (const auto& v : videos) {
@@ -29,6 +31,7 @@ inline std::vector<std::vector<float>> replay_potentials(RewardFunction& reward,
   std::vector<Observation> obs(n);
   std::vector<float> rewards(n), potentials(n);
   std::vector<std::vector<float>> out(n);
+  if (reads) reads->assign(n, {});
   reward.begin(n);
   for (std::size_t i = 0; i < n; ++i) {
     const tw::World& w = videos[i].front();
@@ -42,7 +45,10 @@ inline std::vector<std::vector<float>> replay_potentials(RewardFunction& reward,
     }
     reward.step(obs, rewards, potentials);
     for (std::size_t i = 0; i < n; ++i)
-      if (t < videos[i].size()) out[i].push_back(potentials[i]);
+      if (t < videos[i].size()) {
+        out[i].push_back(potentials[i]);
+        if (reads) (*reads)[i].push_back(reward.motion_read(i));
+      }
   }
   return out;
 }

@@ -36,16 +36,20 @@ inline Outcomes outcomes(const std::vector<RunResult>& runs) {
 }
 
 // {"stopped", "continued", "motions": {motion: {"stops", "steps", "reward_rise", "oracle_rise", "against", "walls",
-// "wall_height"}}}, the motions where a probed episode stopped or an expert stepped.
+// "wall_height", "wall_tops": {motion read: count}, "wall_tops_misread"}}}, the motions where a probed episode
+// stopped or an expert stepped.
 inline nlohmann::ordered_json escape_json(const EscapeProbe& p) {
   nlohmann::ordered_json motions = nlohmann::ordered_json::object();
   for (int m = 0; m < tw::motion_count; ++m) {
     if (!p.touched(m)) continue;
     const MotionRise& r = p.motions[std::size_t(m)];
-    motions[std::string(tw::description(tw::Motion(m)))] = {{"stops", p.stops[std::size_t(m)]}, {"steps", r.steps},
-                                                            {"reward_rise", r.reward}, {"oracle_rise", r.oracle},
-                                                            {"against", r.against}, {"walls", r.walls},
-                                                            {"wall_height", r.wall_height}};
+    nlohmann::ordered_json tops = nlohmann::ordered_json::object();
+    for (int read = 0; read < tw::motion_count; ++read)
+      if (r.top_read[std::size_t(read)] > 0) tops[std::string(tw::description(tw::Motion(read)))] = r.top_read[std::size_t(read)];
+    motions[std::string(tw::description(tw::Motion(m)))] = {
+        {"stops", p.stops[std::size_t(m)]}, {"steps", r.steps},         {"reward_rise", r.reward},
+        {"oracle_rise", r.oracle},          {"against", r.against},     {"walls", r.walls},
+        {"wall_height", r.wall_height},     {"wall_tops", std::move(tops)}, {"wall_tops_misread", r.top_misread}};
   }
   return {{"stopped", p.stopped}, {"continued", p.continued}, {"motions", std::move(motions)}};
 }
@@ -130,16 +134,21 @@ inline bool escape_table(std::string& md, const Outcomes& o, const std::string& 
   md += "### Where `" + reward + "`'s failed episodes stop, and whether it leads on (" + std::to_string(p.stopped) +
         " probed, " + std::to_string(p.continued) + " carried on to the goal by the experts)\n\n"
         "| motion | stops | expert steps | potential rise by the reward | by the oracle | steps against the oracle | "
-        "walls (mean height) |\n"
-        "|---|---|---|---|---|---|---|\n";
+        "walls (mean height) | most read at the wall tops (tops not read as the oracle's motion) |\n"
+        "|---|---|---|---|---|---|---|---|\n";
   for (int m = 0; m < tw::motion_count; ++m) {
     if (!p.touched(m)) continue;
     const MotionRise& r = p.motions[std::size_t(m)];
     char buf[160];
-    std::snprintf(buf, sizeof buf, " | %d | %ld | %+.3f | %+.3f | %.0f%% | %d (%.2f) |\n", p.stops[std::size_t(m)],
+    std::snprintf(buf, sizeof buf, " | %d | %ld | %+.3f | %+.3f | %.0f%% | %d (%.2f) | ", p.stops[std::size_t(m)],
                   r.steps, r.reward, r.oracle, r.steps ? 100.0 * double(r.against) / double(r.steps) : 0.0, r.walls,
                   r.walls ? r.wall_height / r.walls : 0.0);
-    md += "| " + std::string(tw::description(tw::Motion(m))) + buf;
+    const auto most = std::max_element(r.top_read.begin(), r.top_read.end());
+    std::string tops = "-";
+    if (*most > 0)
+      tops = std::string(tw::description(tw::Motion(most - r.top_read.begin()))) + ": " + std::to_string(*most) +
+             " (" + std::to_string(r.top_misread) + ")";
+    md += "| " + std::string(tw::description(tw::Motion(m))) + buf + tops + " |\n";
   }
   md += "\n";
   return true;
@@ -196,8 +205,9 @@ inline void write_tables_markdown(const std::filesystem::path& path, const Outco
         "the motion the oracle places those worlds in; the rises sum each potential's change over the experts' steps "
         "in that motion, summed over tasks and seeds; \"against\": the share of those steps where the oracle's "
         "potential rose and the reward's fell; \"walls\": the continuations whose reward potential falls by more than " +
-        std::string(wall) + " below its best since the stop, counted at the motion of their deepest fall, with its mean depth. A "
-        "rise well below the oracle's, many steps against it or many walls stand between where the policies stop and "
+        std::string(wall) + " below its best since the stop, counted at the motion of their deepest fall, with its mean depth; "
+        "at their tops (where the potential stood before the fall), the motion the reward read most often there, and "
+        "in brackets how many of those tops it read as another motion than the oracle's. A rise well below the oracle's, many steps against it or many walls stand between where the policies stop and "
         "the goal.\n";
   std::ofstream out(path);
   out << md;

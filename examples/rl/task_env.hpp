@@ -37,6 +37,9 @@ class RewardFunction {
   virtual void reset(std::size_t i, const Observation& first) = 0;
   // Every environment's shaped reward and potential phi(o_t), the potential scaled to [0, 1] over the task.
   virtual void step(std::span<const Observation> obs, std::span<float> reward, std::span<float> potential) = 0;
+  // The schema motion environment i's last step was read as (motion* of the detected stage, §4.3): nullopt for a
+  // reward that reads no motion, and once every stage is done.
+  virtual std::optional<MotionId> motion_read(std::size_t) const { return std::nullopt; }
 };
 
 // The ground truth of one world as the reward models see it (the paper trains policies with a

@@ -2,6 +2,7 @@
 // indices (normally the built-in paper-sim schema), and a victor::Observation of the current frame.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <optional>
 
@@ -27,6 +28,12 @@ class SchemaMap {
   // tells which are seen). Objects of the schema that the toy world lacks are absent.
   ObjectBoxes boxes(const GroundTruthBoxes& b) const;
   MotionId motion(Motion m) const { return motions_[int(m)]; }
+  // The inverse: nullopt for a schema motion the toy world does not have.
+  std::optional<Motion> toy_motion(MotionId id) const {
+    const auto it = std::find(motions_.begin(), motions_.end(), id);
+    if (it == motions_.end()) return std::nullopt;
+    return Motion(it - motions_.begin());
+  }
   ObjectId object(Object o) const { return objects_[int(o)]; }
 
  private:

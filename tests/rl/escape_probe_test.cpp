@@ -32,8 +32,9 @@ std::vector<std::size_t> motion_starts(int task, std::uint64_t seed) {
 }
 
 // phi = 0.5 up to world `stop` of the episode, 0.2 at the next and 0.6 after: a wall of 0.3 at the first step on.
+// Every step reads motion `read`.
 struct WallReward final : rl::RewardFunction {
-  explicit WallReward(std::size_t stop) : stop(stop) {}
+  WallReward(std::size_t stop, std::optional<victor::MotionId> read = std::nullopt) : stop(stop), read(read) {}
   bool needs_frames() const override { return false; }
   void begin(std::size_t) override {}
   void reset(std::size_t, const victor::Observation&) override { t = 0; }
@@ -42,7 +43,9 @@ struct WallReward final : rl::RewardFunction {
     reward[0] = 0;
     potential[0] = t <= stop ? 0.5f : t == stop + 1 ? 0.2f : 0.6f;
   }
+  std::optional<victor::MotionId> motion_read(std::size_t) const override { return read; }
   std::size_t stop, t = 0;
+  std::optional<victor::MotionId> read;
 };
 
 }  // namespace
@@ -148,6 +151,22 @@ TEST_CASE("the probe's rises are the oracle's own under the oracle, and the succ
   CHECK(rise > 0);
   CHECK(rise < double(same.continued));  // from phi(stop) >= 0 to the goal's 1, each
 
+  // The oracle reads at every step the motion its annotation places the world in, until the task is done.
+  std::vector<std::vector<std::optional<victor::MotionId>>> reads;
+  const tw::SchemaMap schema(*victor::schemas::paper_sim());
+  const auto phi = rl::replay_potentials(*oracle, episodes, task, 32, &reads);
+  REQUIRE(reads.size() == episodes.size());
+  for (std::size_t v = 0; v < episodes.size(); ++v) {
+    REQUIRE(reads[v].size() == phi[v].size());
+    for (std::size_t t = 1; t < episodes[v].size(); ++t) {
+      INFO("video " << v << ", world " << t);
+      const auto there = tw::task_motion_at(task, episodes[v][t]);
+      REQUIRE(bool(reads[v][t - 1]) == bool(there));
+      if (there) CHECK(schema.toy_motion(*reads[v][t - 1]) == there->first);
+    }
+  }
+  CHECK_FALSE(rl::SparseReward().motion_read(0));  // it reads no motion
+
   const rl::EscapeProbe sparse = rl::probe_escape(task, episodes, *zoo.make("sparse", task), *oracle, 32, 1);
   double success = 0;
   for (const auto& m : sparse.motions) success += m.reward;
@@ -170,6 +189,24 @@ TEST_CASE("the probe's rises are the oracle's own under the oracle, and the succ
   }
   CHECK(walls == 1);
   CHECK(height == Approx(0.3).margin(1e-6));
+  for (const auto& m : w.motions) CHECK(m.top_misread + std::accumulate(m.top_read.begin(), m.top_read.end(), 0) == 0);
+  // The top of that wall is the stop. A reward that reads the oracle's motion there reads it right; one that reads
+  // another motion misreads it.
+  const tw::Motion stop_motion = tw::task_motion_at(task, one.front().back())->first;
+  const tw::Motion other = stop_motion == tw::Motion::lift_block ? tw::Motion::reach_block : tw::Motion::lift_block;
+  for (const tw::Motion read : {stop_motion, other}) {
+    INFO(tw::description(read));
+    WallReward reading(one.front().size() - 1, schema.motion(read));
+    const rl::EscapeProbe r = rl::probe_escape(task, one, reading, *oracle, 32, 1);
+    REQUIRE(rl::most_walled(r));
+    const rl::MotionRise& m = r.motions[std::size_t(*rl::most_walled(r))];
+    CHECK(m.top_read[std::size_t(read)] == 1);
+    CHECK(std::accumulate(m.top_read.begin(), m.top_read.end(), 0) == 1);
+    CHECK(m.top_misread == (read == stop_motion ? 0 : 1));
+    rl::EscapeProbe sum = r;
+    sum += r;
+    CHECK(sum.motions[std::size_t(*rl::most_walled(r))].top_read[std::size_t(read)] == 2);
+  }
   CHECK(rl::wall_count(w) == 1);
   REQUIRE(rl::most_walled(w));
   CHECK(w.motions[std::size_t(*rl::most_walled(w))].walls == 1);

@@ -61,6 +61,12 @@ class ModelReward final : public RewardFunction {
       potential[i] = infos_[i].potential * scale_;
     }
   }
+  std::optional<MotionId> motion_read(std::size_t i) const override {
+    const auto& stages = task_->knowledge().stages;
+    const StepInfo& s = infos_.at(i);
+    if (s.stage < 0 || std::size_t(s.stage) >= stages.size()) return std::nullopt;
+    return stages[std::size_t(s.stage)].motions.at(std::size_t(s.motion));
+  }
 
  private:
   Model model_;
