@@ -1,8 +1,9 @@
 // Motion selection rules (§4.3 motion*): the paper's per-frame argmax and FilteredSelection, whose belief over a
 // stage's candidates is a forward filter of a sticky Markov chain, optionally entering each stage at its first
-// motion. The expected beliefs are worked by hand below.
+// motion or reading its motions in order. The expected beliefs are worked by hand below.
 #include <array>
 #include <cmath>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -99,4 +100,32 @@ TEST_CASE("FilteredSelection with first_motion_entry enters each stage at its fi
   const FilteredSelection paper{.stickiness = 0.0f};
   FilteredSelection::state_type free;
   CHECK(paper(last, 0, free) == 2);
+}
+
+TEST_CASE("FilteredSelection in_order reads a stage's motions in order", "[core][selection]") {
+  const FilteredSelection ordered{.stickiness = 0.0f, .in_order = true};
+  FilteredSelection::state_type st;
+  using Frame = std::array<float, 4>;
+  const Frame last{-4.0f, -3.0f, -2.0f, -1.0f}, first{-1.0f, -2.0f, -3.0f, -4.0f}, second{-2.0f, -1.0f, -3.0f, -4.0f},
+      third{-4.0f, -2.0f, -1.0f, -3.0f};
+  struct Step {
+    const Frame* frame;
+    StageIndex stage;
+    int motion;  // motion* expected
+  };
+  const std::vector<Step> steps = {
+      // Frames read as the stage's last motion, then its second: motion* waits at the first until the rule reads it.
+      {&last, 0, 0}, {&second, 0, 0}, {&first, 0, 0},
+      // Then it follows the rule one motion ahead at most, holding its reading when the rule skips one.
+      {&last, 0, 0}, {&second, 0, 1}, {&last, 0, 1}, {&third, 0, 2}, {&last, 0, 3},
+      // Back to any earlier motion at once, and forward again to any motion up to one past the furthest read.
+      {&first, 0, 0}, {&last, 0, 3},
+      // A new stage starts over.
+      {&third, 1, 0}, {&first, 1, 0}, {&third, 1, 0}};
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    INFO("frame " << k);
+    CHECK(ordered(*steps[k].frame, steps[k].stage, st) == steps[k].motion);
+  }
+  FilteredSelection::state_type free;  // without it the frame is read on its own
+  CHECK(FilteredSelection{.stickiness = 0.0f}(third, 1, free) == 2);
 }

@@ -209,7 +209,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   const rl::ExperimentOptions o = rl::experiment_options(
       rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
                           "--progress-contrast", "0.25", "--calibrated-progress", "0.8", "--handover-starts", "0.5",
-                          "--decoys", "12", "--first-motion-entry", "--envs", "3", "--ppo-lr", "1e-4",
+                          "--decoys", "12", "--first-motion-entry", "--in-order-motions", "--envs", "3", "--ppo-lr", "1e-4",
                           "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005", "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32",
                           "--escape-episodes", "3"},
                          {"--out"}));
@@ -228,6 +228,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.handover_starts == 0.5);
   CHECK(o.zoo.decoys == 12);
   CHECK(o.zoo.mpe.selection.first_motion_entry);
+  CHECK(o.zoo.mpe.selection.in_order);
   const rl::ExperimentOptions some = rl::experiment_options(rl::shared_options(
       {"--calibrated-progress", "1", "--calibrated-motions", "lift the grasped blue block, reach the blue block"}, {}));
   const auto schema = victor::schemas::paper_sim();
@@ -239,6 +240,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts
   CHECK(paper.zoo.decoys == 0);                               // and the arbitrary videos alone as l^n
   CHECK(!paper.zoo.mpe.selection.first_motion_entry);         // and motion* per frame, at any candidate
+  CHECK(!paper.zoo.mpe.selection.in_order);
   CHECK(paper.experiment.ppo.lr == 3e-3);                       // Table 12's learning rate
   CHECK(paper.experiment.ppo.epochs == rl::PpoConfig{}.epochs);  // and PpoConfig's own defaults
   CHECK(paper.experiment.ppo.entropy == 0.03);                  // but for a larger entropy bonus

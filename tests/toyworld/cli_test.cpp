@@ -160,6 +160,11 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   REQUIRE(run(eval + model.string() + " --first-motion-entry", entry_report.string()) == 0);
   std::ifstream entry_in(entry_report);
   CHECK(nlohmann::json::parse(entry_in)["first_motion_entry"] == true);
+  CHECK(j["in_order"] == false);
+  const fs::path order_report = scratch("learn-order.json");
+  REQUIRE(run(eval + model.string() + " --in-order-motions", order_report.string()) == 0);
+  std::ifstream order_in(order_report);
+  CHECK(nlohmann::json::parse(order_in)["in_order"] == true);
   CHECK(run(eval + model.string() + " --first-motion-entry 1") == 2);  // a switch takes no value
   CHECK(run(eval + model.string() + " --split train --stickiness 0.6") == 0);
   CHECK(run(eval + model.string() + " --split test") == 2);
