@@ -45,7 +45,7 @@ inline nlohmann::ordered_json escape_json(const EscapeProbe& p) {
     const MotionRise& r = p.motions[std::size_t(m)];
     nlohmann::ordered_json tops = nlohmann::ordered_json::object();
     for (int read = 0; read < tw::motion_count; ++read)
-      if (r.top_read[std::size_t(read)] > 0) tops[std::string(tw::description(tw::Motion(read)))] = r.top_read[std::size_t(read)];
+      if (const int n = r.top_read[std::size_t(read)]; n > 0) tops[std::string(tw::description(tw::Motion(read)))] = n;
     motions[std::string(tw::description(tw::Motion(m)))] = {
         {"stops", p.stops[std::size_t(m)]}, {"steps", r.steps},         {"reward_rise", r.reward},
         {"oracle_rise", r.oracle},          {"against", r.against},     {"walls", r.walls},
@@ -205,10 +205,11 @@ inline void write_tables_markdown(const std::filesystem::path& path, const Outco
         "the motion the oracle places those worlds in; the rises sum each potential's change over the experts' steps "
         "in that motion, summed over tasks and seeds; \"against\": the share of those steps where the oracle's "
         "potential rose and the reward's fell; \"walls\": the continuations whose reward potential falls by more than " +
-        std::string(wall) + " below its best since the stop, counted at the motion of their deepest fall, with its mean depth; "
+        std::string(wall) +
+        " below its best since the stop, counted at the motion of their deepest fall, with its mean depth; "
         "at their tops (where the potential stood before the fall), the motion the reward read most often there, and "
-        "in brackets how many of those tops it read as another motion than the oracle's. A rise well below the oracle's, many steps against it or many walls stand between where the policies stop and "
-        "the goal.\n";
+        "in brackets how many of those tops it read as another motion than the oracle's. A rise well below the "
+        "oracle's, many steps against it or many walls stand between where the policies stop and the goal.\n";
   std::ofstream out(path);
   out << md;
   if (!out) throw io_error("cannot write '" + path.string() + "'");

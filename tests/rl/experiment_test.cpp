@@ -141,8 +141,9 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   // the second of two. --escape-episodes bounds the probe, and tables.md says the bound it used.
   const fs::path more = fs::temp_directory_path() / "victor_rl_experiment_test_more";
   fs::remove_all(more);
-  REQUIRE(run_command("experiment --tasks " + tasks + " --rewards victor-oracle --seeds 1 --first-seed 1 --escape-episodes 1 "
-                      "--steps-scale 0.01 --envs 4 --eval-episodes 4 --per-motion 4 --per-task 3 --reward-steps 5 --out " +
+  REQUIRE(run_command("experiment --tasks " + tasks +
+                      " --rewards victor-oracle --seeds 1 --first-seed 1 --escape-episodes 1 --steps-scale 0.01 "
+                      "--envs 4 --eval-episodes 4 --per-motion 4 --per-task 3 --reward-steps 5 --out " +
                       more.string()) == 0);
   std::ifstream more_in(more / "results.json");
   const auto k = nlohmann::json::parse(more_in);
@@ -209,8 +210,9 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   const rl::ExperimentOptions o = rl::experiment_options(
       rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
                           "--progress-contrast", "0.25", "--calibrated-progress", "0.8", "--handover-starts", "0.5",
-                          "--decoys", "12", "--first-motion-entry", "--in-order-motions", "--envs", "3", "--ppo-lr", "1e-4",
-                          "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005", "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32",
+                          "--decoys", "12", "--first-motion-entry", "--in-order-motions", "--envs", "3",
+                          "--ppo-lr", "1e-4", "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005",
+                          "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32",
                           "--escape-episodes", "3"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);

@@ -288,5 +288,6 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward", "measure a trained reward model on the validation split (JSON)",
                                       "--data DIR --model MODEL.safetensors [--split validation|train] [--hold-margin M] "
-                                      "[--stickiness S] [--lambda-c C] [--first-motion-entry] [--in-order-motions] [--calibrated-progress X]",
+                                      "[--stickiness S] [--lambda-c C] [--first-motion-entry] [--in-order-motions] "
+                                      "[--calibrated-progress X]",
                                       victor::toyworld::run});

@@ -31,11 +31,12 @@ inline constexpr std::array<std::string_view, 21> shared_option_names = {
 inline constexpr std::array<std::string_view, 3> shared_switch_names = {"--mpe-ensemble", "--first-motion-entry",
                                                                         "--in-order-motions"};
 inline constexpr std::string_view shared_options_usage =
-    "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] [--ppo-lr X] [--ppo-entropy X [--ppo-entropy-final X]] "
-    "[--ppo-epochs N] [--ppo-rollout N] [--ppo-minibatch N] [--per-motion N] [--handover-starts Q] "
-    "[--decoys N] [--reward-steps N] "
+    "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] [--ppo-lr X] "
+    "[--ppo-entropy X [--ppo-entropy-final X]] [--ppo-epochs N] [--ppo-rollout N] [--ppo-minibatch N] "
+    "[--per-motion N] [--handover-starts Q] [--decoys N] [--reward-steps N] "
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
-    "[--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] [--first-motion-entry] [--in-order-motions] [--seed S]";
+    "[--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] [--first-motion-entry] [--in-order-motions] "
+    "[--seed S]";
 
 // Parses a command line of the command's `own` options and the shared ones.
 inline toyworld::cli::Args shared_options(const std::vector<std::string>& argv, std::vector<std::string_view> own) {
