@@ -106,6 +106,7 @@ inline RunResult run_policy_learning(int task, const std::string& reward, int se
 struct Summary {
   double mean = 0, std = 0;
   std::vector<double> per_seed;
+  std::vector<int> seeds;  // the PPO seed of each of per_seed, when the runs name theirs
 };
 
 inline Summary summarise(const std::vector<double>& xs) {
@@ -169,7 +170,8 @@ inline std::map<int, std::map<std::string, Summary>> summarise(const std::vector
       std::sort(xs.begin(), xs.end());
       std::vector<double> v;
       for (const auto& x : xs) v.push_back(x.second);
-      out[t][name] = summarise(v);
+      Summary& s = out[t][name] = summarise(v);
+      for (const auto& x : xs) s.seeds.push_back(x.first);
     }
   return out;
 }

@@ -54,11 +54,12 @@ inline nlohmann::ordered_json escape_json(const EscapeProbe& p) {
   return {{"stopped", p.stopped}, {"continued", p.continued}, {"motions", std::move(motions)}};
 }
 
-// {task: {reward: {"mean", "std", "per_seed"}}} of the success rates, each reward's entry also holding the same
-// three of "end_potential" and "end_oracle_potential", and its "escape" probe (escape_json).
+// {task: {reward: {"mean", "std", "per_seed", "seeds"}}} of the success rates ("seeds": the PPO seed of each of
+// "per_seed"), each reward's entry also holding the same four of "end_potential" and "end_oracle_potential", and
+// its "escape" probe (escape_json).
 inline void write_results_json(const std::filesystem::path& path, const Outcomes& o) {
   auto summary = [](const Summary& s) {
-    return nlohmann::ordered_json{{"mean", s.mean}, {"std", s.std}, {"per_seed", s.per_seed}};
+    return nlohmann::ordered_json{{"mean", s.mean}, {"std", s.std}, {"per_seed", s.per_seed}, {"seeds", s.seeds}};
   };
   nlohmann::ordered_json j = nlohmann::ordered_json::object();
   for (const auto& [task, rewards] : o.success) {

@@ -1,6 +1,6 @@
 // Motion selection rules (§4.3 motion*): the paper's per-frame argmax and FilteredSelection, whose belief over a
-// stage's candidates is a forward filter of a sticky Markov chain, optionally entering each stage at its first
-// motion or reading its motions in order. The expected beliefs are worked by hand below.
+// stage's candidates is a forward filter of a sticky Markov chain, optionally reading a stage's motions in their
+// order. The expected beliefs are worked by hand below.
 #include <array>
 #include <cmath>
 #include <vector>
@@ -78,28 +78,6 @@ TEST_CASE("FilteredSelection restarts on a new stage and refuses a stickiness of
   FilteredSelection cold{.temperature = 0.0f};
   FilteredSelection::state_type fresh;
   CHECK_THROWS_WITH(cold(a, 0, fresh), Catch::Contains("temperature"));
-}
-
-TEST_CASE("FilteredSelection with first_motion_entry enters each stage at its first motion", "[core][selection]") {
-  const FilteredSelection entry{.stickiness = 0.0f, .first_motion_entry = true};
-  FilteredSelection::state_type st;
-  const std::array<float, 3> last{-3.0f, -2.0f, -1.0f}, first{-1.0f, -2.0f, -3.0f};
-  // The rule reads the stage's last motion: motion* stays the first until the rule picks it.
-  CHECK(entry(last, 0, st) == 0);
-  CHECK(entry(last, 0, st) == 0);
-  CHECK(entry(first, 0, st) == 0);
-  // From then on it is the rule's own pick, forward or back.
-  CHECK(entry(last, 0, st) == 2);
-  CHECK(entry(first, 0, st) == 0);
-  CHECK(entry(last, 0, st) == 2);
-  // A new stage is entered at its first motion again.
-  CHECK(entry(last, 1, st) == 0);
-  CHECK(entry(first, 1, st) == 0);
-  CHECK(entry(last, 1, st) == 2);
-  // Without it the same frames are read per frame.
-  const FilteredSelection paper{.stickiness = 0.0f};
-  FilteredSelection::state_type free;
-  CHECK(paper(last, 0, free) == 2);
 }
 
 TEST_CASE("FilteredSelection in_order reads a stage's motions in order", "[core][selection]") {

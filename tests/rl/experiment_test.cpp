@@ -75,6 +75,8 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
     CHECK(j[task].size() == 7);
     for (const auto& [reward, s] : j[task].items()) {
       REQUIRE(s["per_seed"].size() == 2);
+      CHECK(s["seeds"] == nlohmann::json::array({0, 1}));
+      CHECK(s["end_oracle_potential"]["seeds"] == nlohmann::json::array({0, 1}));
       double mean = 0;
       for (double x : s["per_seed"]) {
         CHECK(x >= 0);
@@ -151,6 +153,7 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
     INFO(task);
     const auto& one = k[task]["victor-oracle"];
     REQUIRE(one["per_seed"].size() == 1);
+    CHECK(one["seeds"] == nlohmann::json::array({1}));  // results.json names the seed, so rows can be pooled
     CHECK(double(one["end_oracle_potential"]["per_seed"][0]) ==
           double(j[task]["victor-oracle"]["end_oracle_potential"]["per_seed"][1]));
     CHECK(int(one["escape"]["stopped"]) <= 1);
@@ -210,7 +213,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   const rl::ExperimentOptions o = rl::experiment_options(
       rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
                           "--progress-contrast", "0.25", "--calibrated-progress", "0.8", "--handover-starts", "0.5",
-                          "--decoys", "12", "--first-motion-entry", "--in-order-motions", "--envs", "3",
+                          "--decoys", "12", "--in-order-motions", "--envs", "3",
                           "--ppo-lr", "1e-4", "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005",
                           "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32",
                           "--escape-episodes", "3"},
@@ -229,7 +232,6 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.mpe.calibrated_motions.empty());  // every motion
   CHECK(o.zoo.handover_starts == 0.5);
   CHECK(o.zoo.decoys == 12);
-  CHECK(o.zoo.mpe.selection.first_motion_entry);
   CHECK(o.zoo.mpe.selection.in_order);
   const rl::ExperimentOptions some = rl::experiment_options(rl::shared_options(
       {"--calibrated-progress", "1", "--calibrated-motions", "lift the grasped blue block, reach the blue block"}, {}));
@@ -241,8 +243,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.mpe.calibrated_progress == 0);              // and WellPosedProgress{lambda_m}
   CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts
   CHECK(paper.zoo.decoys == 0);                               // and the arbitrary videos alone as l^n
-  CHECK(!paper.zoo.mpe.selection.first_motion_entry);         // and motion* per frame, at any candidate
-  CHECK(!paper.zoo.mpe.selection.in_order);
+  CHECK(!paper.zoo.mpe.selection.in_order);                   // and motion* per frame, at any candidate
   CHECK(paper.experiment.ppo.lr == 3e-3);                       // Table 12's learning rate
   CHECK(paper.experiment.ppo.epochs == rl::PpoConfig{}.epochs);  // and PpoConfig's own defaults
   CHECK(paper.experiment.ppo.entropy == 0.03);                  // but for a larger entropy bonus

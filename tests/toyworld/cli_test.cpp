@@ -155,17 +155,12 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --progress-contrast -2") == 2);
   CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --anchor-to-go") == 2);  // no anchor
 
-  CHECK(j["first_motion_entry"] == false);  // the paper's per-frame argmax may read any candidate
-  const fs::path entry_report = scratch("learn-entry.json");
-  REQUIRE(run(eval + model.string() + " --first-motion-entry", entry_report.string()) == 0);
-  std::ifstream entry_in(entry_report);
-  CHECK(nlohmann::json::parse(entry_in)["first_motion_entry"] == true);
-  CHECK(j["in_order"] == false);
+  CHECK(j["in_order"] == false);  // the paper's per-frame argmax may read any candidate
   const fs::path order_report = scratch("learn-order.json");
   REQUIRE(run(eval + model.string() + " --in-order-motions", order_report.string()) == 0);
   std::ifstream order_in(order_report);
   CHECK(nlohmann::json::parse(order_in)["in_order"] == true);
-  CHECK(run(eval + model.string() + " --first-motion-entry 1") == 2);  // a switch takes no value
+  CHECK(run(eval + model.string() + " --in-order-motions 1") == 2);  // a switch takes no value
   CHECK(run(eval + model.string() + " --split train --stickiness 0.6") == 0);
   CHECK(run(eval + model.string() + " --split test") == 2);
   CHECK(run(eval + model.string() + " --stickiness 1") == 2);  // must lie in [0, 1)

@@ -48,10 +48,9 @@ struct MpeSettings {
   MpeHeadConfig heads = single_frame_heads();
   HashTextEncoder text = tw::LearnedRewardSettings{}.text;
   MpeTrainConfig train = tw::LearnedRewardSettings{}.mpe;
-  // The paper's per-frame argmax. With first_motion_entry (--first-motion-entry) the expert video of "open the
-  // drawer then move the blue block to the drawer" lost its stage-change spike (0.94 at frame 19), yet PPO still
-  // failed that task on every seed, and the 11-task sum (3 seeds, video set 0) fell from 3.16 to 2.60 (issue 5's
-  // notes).
+  // The paper's per-frame argmax. With in_order (--in-order-motions) the 11-task success sum was 3.84 against the
+  // argmax's 3.82 (6 PPO seeds, video set 0) and 2.52 against 2.90 (3 seeds, set 4), the oracle's potential where
+  // the episodes end 6.72 against 6.88 and 5.91 against 6.07 (issue 5's notes).
   FilteredSelection selection = tw::LearnedRewardSettings{}.selection;
   float lambda_c = tw::LearnedRewardSettings{}.lambda_c;
   // MPEs trained from different seeds, of which `victor` keeps the one whose progress best ranks held-out motion

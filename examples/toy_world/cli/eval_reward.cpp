@@ -248,7 +248,6 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
       {"state_hold_margins", learned.hold_margins},
       {"context_lag", learned.mpe.context_lag()},
       {"stickiness", learned.selection.stickiness},
-      {"first_motion_entry", learned.selection.first_motion_entry},
       {"in_order", learned.selection.in_order},
       {"lambda_c", learned.lambda_c},
       {"lambda_m", learned.lambda_m},
@@ -258,7 +257,7 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
 int run(const std::vector<std::string>& argv) {
   const cli::Args args(argv,
                        {"--data", "--model", "--split", "--hold-margin", "--stickiness", "--lambda-c", "--calibrated-progress"},
-                       {"--first-motion-entry", "--in-order-motions"});
+                       {"--in-order-motions"});
   const std::filesystem::path data_dir = args.required("--data"), model_path = args.required("--model");
   const std::string split = args.get("--split").value_or("validation");
   if (split != "validation" && split != "train")
@@ -269,7 +268,6 @@ int run(const std::vector<std::string>& argv) {
     learned.hold_margins.assign(learned.hold_margins.size(), args.number<float>("--hold-margin", 0.f, 0.f, 1e6f));
   learned.selection.stickiness = args.number<float>("--stickiness", learned.selection.stickiness, 0.f, 0.999f);
   learned.lambda_c = args.number<float>("--lambda-c", learned.lambda_c, 0.f, 1.f);
-  learned.selection.first_motion_entry = args.flag("--first-motion-entry");
   learned.selection.in_order = args.flag("--in-order-motions");
   const DatasetReader val(data_dir, split == "train" ? Split::train : Split::validation);
   // 0: the paper's WellPosedProgress{lambda_m}; in (0, 1]: each motion read on its own range, this at its mean end.
@@ -288,6 +286,5 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward", "measure a trained reward model on the validation split (JSON)",
                                       "--data DIR --model MODEL.safetensors [--split validation|train] [--hold-margin M] "
-                                      "[--stickiness S] [--lambda-c C] [--first-motion-entry] [--in-order-motions] "
-                                      "[--calibrated-progress X]",
+                                      "[--stickiness S] [--lambda-c C] [--in-order-motions] [--calibrated-progress X]",
                                       victor::toyworld::run});

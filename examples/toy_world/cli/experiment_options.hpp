@@ -28,15 +28,13 @@ inline constexpr std::array<std::string_view, 21> shared_option_names = {
     "--ppo-minibatch",     "--per-motion",        "--handover-starts",    "--decoys",        "--reward-steps",
     "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
     "--calibrated-motions", "--seed"};
-inline constexpr std::array<std::string_view, 3> shared_switch_names = {"--mpe-ensemble", "--first-motion-entry",
-                                                                        "--in-order-motions"};
+inline constexpr std::array<std::string_view, 2> shared_switch_names = {"--mpe-ensemble", "--in-order-motions"};
 inline constexpr std::string_view shared_options_usage =
     "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] [--ppo-lr X] "
     "[--ppo-entropy X [--ppo-entropy-final X]] [--ppo-epochs N] [--ppo-rollout N] [--ppo-minibatch N] "
     "[--per-motion N] [--handover-starts Q] [--decoys N] [--reward-steps N] "
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
-    "[--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] [--first-motion-entry] [--in-order-motions] "
-    "[--seed S]";
+    "[--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] [--in-order-motions] [--seed S]";
 
 // Parses a command line of the command's `own` options and the shared ones.
 inline toyworld::cli::Args shared_options(const std::vector<std::string>& argv, std::vector<std::string_view> own) {
@@ -79,7 +77,6 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
       mpe.calibrated_motions.push_back(schema->motion_index(name, "--calibrated-motions"));
     if (mpe.calibrated_motions.empty()) throw toyworld::cli::usage_error("--calibrated-motions needs a motion");
   }
-  mpe.selection.first_motion_entry = a.flag("--first-motion-entry");
   mpe.selection.in_order = a.flag("--in-order-motions");
   const auto seed = a.number<std::uint64_t>("--seed", 0, 0, UINT64_MAX);
   o.zoo.seed = o.zoo.mpe.train.seed = o.zoo.liv.seed = o.zoo.lorel.seed = seed;

@@ -30,29 +30,23 @@ struct PerFrameSelection {
 // of the forward-filtered belief. The belief restarts, uniform, whenever the stage changes. Stickiness 0 is
 // the paper's per-frame argmax.
 //
-// Also beyond the paper, `first_motion_entry`: a stage's motions are done in their order (§4.1), so a stage is
-// entered at its first. motion* stays candidate 0 until the rule itself has picked candidate 0 once, then follows
-// the rule. The frame just after a stage change is one no motion video shows (the gripper is where the last
-// stage left it), and there the motion head can read the stage's last motion: a spike of the potential that the
-// policy loses again by moving on.
-//
-// `in_order` goes further on the same ground: the stage's motions are read in their order. The rule's pick is
-// motion* when it is at most one past the furthest motion read in the stage (so any earlier motion, or the next);
-// otherwise motion* stays the last frame's. The stage is entered at its first motion, and a gripper parked where
-// a later motion ends (the empty gripper at the handle of the drawer just opened, where "place the blue block
-// down to the drawer" ends) reads the motion it has reached, not the later one.
+// Also beyond the paper, `in_order`: a stage's motions are done in their order (§4.1), so they are read in it.
+// The rule's pick is motion* when it is at most one past the furthest motion read in the stage (so any earlier
+// motion, or the next); otherwise motion* stays the last frame's. So the stage is entered at its first motion:
+// the frame just after a stage change is one no motion video shows (the gripper is where the last stage left it),
+// and there the motion head can read the stage's last motion, a spike of the potential that the policy loses
+// again by moving on. And a gripper parked where a later motion ends (the empty gripper at the handle of the
+// drawer just opened, where "place the blue block down to the drawer" ends) reads the motion it has reached.
 struct FilteredSelection {
   float stickiness = 0.6f;
   float temperature = 1.0f;
-  bool first_motion_entry = false;
   bool in_order = false;
 
   struct state_type {
     StageIndex stage = -1;  // the stage the belief is over; -1 before the first frame
     std::vector<float> belief;
-    bool entered = false;  // with first_motion_entry: the rule has picked the stage's first motion
-    int reached = -1;      // with in_order: the furthest candidate read in the stage
-    int read = 0;          // with in_order: motion* of the last frame
+    int reached = -1;  // with in_order: the furthest candidate read in the stage
+    int read = 0;      // with in_order: motion* of the last frame
   };
 
   int operator()(std::span<const float> similarity, StageIndex stage, state_type& st) const {
@@ -63,7 +57,6 @@ struct FilteredSelection {
                     std::to_string(stickiness) + " and " + std::to_string(temperature));
       st.stage = stage;
       st.belief.assign(k, 1.0f / float(k));
-      st.entered = !first_motion_entry;
       st.reached = -1, st.read = 0;
     }
     const float top = *std::max_element(similarity.begin(), similarity.end());
@@ -77,12 +70,9 @@ struct FilteredSelection {
     }
     for (float& b : st.belief) b /= total;
     const int pick = int(std::max_element(st.belief.begin(), st.belief.end()) - st.belief.begin());
-    if (in_order) {
-      if (pick <= st.reached + 1) st.read = pick, st.reached = std::max(st.reached, pick);
-      return st.read;
-    }
-    st.entered = st.entered || pick == 0;
-    return st.entered ? pick : 0;
+    if (!in_order) return pick;
+    if (pick <= st.reached + 1) st.read = pick, st.reached = std::max(st.reached, pick);
+    return st.read;
   }
 };
 
