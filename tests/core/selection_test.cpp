@@ -3,6 +3,7 @@
 // order. The expected beliefs are worked by hand below.
 #include <array>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -106,4 +107,69 @@ TEST_CASE("FilteredSelection in_order reads a stage's motions in order", "[core]
   }
   FilteredSelection::state_type free;  // without it the frame is read on its own
   CHECK(FilteredSelection{.stickiness = 0.0f}(third, 1, free) == 2);
+}
+
+TEST_CASE("FilteredSelection in_order with advance_bar steps past the furthest motion read only once a frame read "
+          "it within its bar",
+          "[core][selection]") {
+  // The stage's candidates are the schema's motions 10..13, whose bars are distances 5, 6, 7 and 8.
+  std::vector<float> bar(14, 0.0f);
+  bar[10] = 5, bar[11] = 6, bar[12] = 7, bar[13] = 8;
+  const FilteredSelection gated{.stickiness = 0.0f, .in_order = true, .advance_bar = bar};
+  FilteredSelection::state_type st;
+  using Frame = std::array<float, 4>;
+  const Frame first{-1.0f, -2.0f, -3.0f, -4.0f}, second{-2.0f, -1.0f, -3.0f, -4.0f},
+      third{-3.0f, -2.0f, -1.0f, -4.0f}, fourth{-4.0f, -3.0f, -2.0f, -1.0f};
+  constexpr float unread = -std::numeric_limits<float>::infinity();  // no motion confident
+  struct Step {
+    const Frame* frame;
+    StageIndex stage;
+    int motion;  // motion* expected
+    float s;     // S(p, l^b) the evaluator then reports at motion* b
+  };
+  const std::vector<Step> steps = {
+      // The first motion is entered at once; the second waits for a frame read within the first's bar (5).
+      {&first, 0, 0, -9.0f}, {&second, 0, 0, -5.0f}, {&second, 0, 1, -10.0f},
+      // Once a frame read the second within its bar (6), a farther frame does not undo it: the third may come.
+      {&third, 0, 1, -6.0f}, {&second, 0, 1, -30.0f}, {&third, 0, 2, unread},
+      // A frame read as no motion, or short of the bar (7), leaves the third undone: the fourth is held. Nor does
+      // reading an earlier motion, however near, do it.
+      {&fourth, 0, 2, -7.5f}, {&first, 0, 0, 0.0f}, {&fourth, 0, 0, 0.0f},
+      // Back at the third and read within its bar, the fourth follows, even from an earlier motion.
+      {&third, 0, 2, -7.0f}, {&first, 0, 0, 0.0f}, {&fourth, 0, 3, -20.0f},
+      // A new stage is entered at its first motion, then waits for its bar again.
+      {&second, 1, 0, 0.0f}, {&first, 1, 0, -9.0f}, {&second, 1, 0, -5.0f}, {&second, 1, 1, 0.0f}};
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    INFO("frame " << k);
+    const int read = gated(*steps[k].frame, steps[k].stage, st);
+    CHECK(read == steps[k].motion);
+    gated.progressed(steps[k].s, victor::MotionId(10 + read), st);
+  }
+  // The bar is indexed by the schema's MotionId, which must be one of its motions.
+  CHECK_THROWS_WITH(gated.progressed(0.0f, 14, st), Catch::Contains("motion 14 is outside the 14 motions"));
+  // Without in_order the bar has no order to hold: refused at the first frame.
+  const FilteredSelection unordered{.advance_bar = bar};
+  FilteredSelection::state_type fresh;
+  CHECK_THROWS_WITH(unordered(first, 0, fresh), Catch::Contains("advance_bar needs in_order"));
+  // Without a bar, progressed() changes nothing: the second follows at once.
+  const FilteredSelection open{.stickiness = 0.0f, .in_order = true};
+  FilteredSelection::state_type free;
+  CHECK(open(first, 0, free) == 0);
+  open.progressed(-100.0f, 10, free);
+  CHECK(open(second, 0, free) == 1);
+}
+
+TEST_CASE("advance_bars puts each motion's bar a fraction of the way from its measured start to its end",
+          "[core][selection]") {
+  const ProgressRange range{.start = {20, 30}, .end = {10, 14}, .videos = {3, 4}};
+  CHECK(advance_bars(range, 1.0f) == std::vector<float>{10, 14});  // the mean end
+  CHECK(advance_bars(range, 0.75f) == std::vector<float>{12.5f, 18});
+  for (const float p : {0.0f, 1.5f, std::numeric_limits<float>::quiet_NaN()})
+    CHECK_THROWS_WITH(advance_bars(range, p), Catch::Contains("expected a value in (0, 1]"));
+  ProgressRange unmeasured = range;
+  unmeasured.videos[1] = 0, unmeasured.start[1] = unmeasured.end[1] = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(advance_bars(unmeasured, 0.5f), Catch::Contains("advance_bars: motion 1 has no video"));
+  ProgressRange flat = range;
+  flat.end[0] = 20;
+  CHECK_THROWS_WITH(advance_bars(flat, 0.5f), Catch::Contains("advance_bars: motion 0 starts at distance 20"));
 }

@@ -1,7 +1,9 @@
 // The learned MPE inside the lead's RewardModel in place of the oracle (§4.3 inference, §4.4 potential):
 // it satisfies MotionEvaluator, follows the motions of a composed video, and phi rises with time.
 #include <algorithm>
+#include <limits>
 #include <numeric>
+#include <utility>
 
 #include <catch2/catch.hpp>
 
@@ -221,27 +223,45 @@ struct BlendModel {
   }
 };
 
+// right_then_down in the all-0 object states, over a BlendModel between its candidates' texts (synthetic motions
+// 0 and 2), with frames of one value v.
+struct BlendTask {
+  HashTextEncoder text{.width = 16};
+  ObjectStates env = zeros();
+  TaskKnowledge k = right_then_down(env);
+  BlendModel blend = between_candidates(text);
+
+  static ObjectStates zeros() {
+    ObjectStates env(2);
+    env[0] = 0, env[1] = 0;
+    return env;
+  }
+  static BlendModel between_candidates(const HashTextEncoder& text) {
+    const Matrix candidates = motion_text_table(*test::synthetic_schema(), text);
+    BlendModel blend{.text = nn::Mat<float>(2, candidates.cols())};
+    blend.text.row(0) = candidates.row(0), blend.text.row(1) = candidates.row(2);
+    return blend;
+  }
+  static Image frame(std::uint8_t v) {
+    Image im(4, 4, 3);
+    std::fill(im.pixels.begin(), im.pixels.end(), v);
+    return im;
+  }
+};
+
 }  // namespace
 
 TEST_CASE("a filtered evaluator remembers each environment of a batch until the RewardModel resets it",
           "[learn][reward][selection]") {
-  const HashTextEncoder text{.width = 16};
-  ObjectStates env(2);
-  env[0] = 0, env[1] = 0;
-  const TaskKnowledge k = right_then_down(env);
-  const Matrix candidates = motion_text_table(*k.schema, text);
-  BlendModel blend{.text = nn::Mat<float>(2, candidates.cols())};
-  blend.text.row(0) = candidates.row(0), blend.text.row(1) = candidates.row(2);
-
+  const BlendTask task;
+  const auto& [text, env, k, blend] = task;
   using Filtered = MotionProgressEvaluator<BlendModel, HashTextEncoder, NegativeL2, WellPosedConfidence, WellPosedProgress,
                                            FilteredSelection>;
   static_assert(MotionEvaluator<Filtered>);
   const RewardModel<GroundTruthStates, ExactMatch, Filtered> reward(GroundTruthStates{}, ExactMatch{},
                                                                     Filtered(blend, text, {}, {}, {}, 0.0f, {.stickiness = 0.95f}));
   // Frames clearly showing candidate 0 (v = 0) and one slightly nearer candidate 1 (v = 140 of 255).
-  Image clear(4, 4, 3), ambiguous(4, 4, 3);
-  std::fill(clear.pixels.begin(), clear.pixels.end(), std::uint8_t(0));
-  std::fill(ambiguous.pixels.begin(), ambiguous.pixels.end(), std::uint8_t(140));
+  const Image clear = BlendTask::frame(0), ambiguous = BlendTask::frame(140);
   const Observation seen_clear{clear.view(), &env, nullptr, nullptr, false}, seen_ambiguous{ambiguous.view(), &env, nullptr, nullptr, false};
 
   // Environment 0 has seen candidate 0 for a while, environment 1 nothing: on the ambiguous frame the first
@@ -260,4 +280,52 @@ TEST_CASE("a filtered evaluator remembers each environment of a batch until the 
   auto single = paper.begin(k);
   for (int t = 0; t < 4; ++t) paper.step(single, seen_clear);
   CHECK(paper.step(single, seen_ambiguous).motion == 1);
+}
+
+namespace {
+
+// A Selection that picks the nearest candidate and writes down what the evaluator reports after each frame.
+struct ListeningSelection {
+  struct state_type {};
+  std::vector<std::pair<float, MotionId>>* heard;
+  int operator()(std::span<const float> s, StageIndex, state_type&) const {
+    return int(std::max_element(s.begin(), s.end()) - s.begin());
+  }
+  void progressed(float s, MotionId b, state_type&) const { heard->emplace_back(s, b); }
+};
+
+}  // namespace
+
+TEST_CASE("the evaluator tells its Selection S(p, l^b) at motion* b, -infinity where no motion was confident",
+          "[learn][reward][selection]") {
+  const BlendTask task;
+  const auto& [text, env, k, blend] = task;
+  const Image on_first = BlendTask::frame(0), near_second = BlendTask::frame(200);  // p = l_0; 200/255 to l_1
+  const std::vector<Observation> obs{{on_first.view(), &env, nullptr, nullptr, false},
+                                     {near_second.view(), &env, nullptr, nullptr, false}};
+  const nn::Mat<float> p_second = blend.text.row(0) + (200.0f / 255.0f) * (blend.text.row(1) - blend.text.row(0));
+  const float s_second = float(NegativeL2{}(p_second.row(0), blend.text.row(1)));
+  REQUIRE(s_second < 0);
+  using Listening = MotionProgressEvaluator<BlendModel, HashTextEncoder, NegativeL2, WellPosedConfidence,
+                                            WellPosedProgress, ListeningSelection>;
+  for (const float lambda_c : {-1e9f, 1.0f}) {  // every frame confident; none
+    INFO("lambda_c " << lambda_c);
+    std::vector<std::pair<float, MotionId>> heard;
+    const RewardModel<GroundTruthStates, ExactMatch, Listening> reward(
+        GroundTruthStates{}, ExactMatch{}, Listening(blend, text, {}, {}, {}, lambda_c, {.heard = &heard}));
+    auto batch = reward.begin_batch(reward.prepare(k), 2);
+    std::vector<StepInfo> out(2);
+    reward.step(batch, obs, out);
+    REQUIRE(heard.size() == 2);
+    CHECK(heard[0].second == 0);  // the schema's MotionIds of the nearest candidates
+    CHECK(heard[1].second == 2);
+    if (lambda_c < 0) {
+      CHECK(heard[0].first == Approx(0.0f).margin(1e-5));
+      CHECK(heard[1].first == Approx(s_second).epsilon(1e-5));
+      for (std::size_t i = 0; i < 2; ++i) CHECK(out[i].progress == WellPosedProgress{}(heard[i].first));
+    } else {
+      for (const auto& [s, b] : heard) CHECK(s == -std::numeric_limits<float>::infinity());
+      CHECK(out[1].progress == 0.0f);
+    }
+  }
 }

@@ -193,6 +193,12 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command(stage + "--calibrated-motions \"reach the blue block\"") == 2);
   CHECK(run_command(stage + "--calibrated-progress 1 --calibrated-motions \" , \"") == 2);
   CHECK(run_command(stage + "--calibrated-progress 1 --calibrated-motions \"reach the blue block,fly\"") == 1);
+  // --advance-progress: only with --in-order-motions, and in (0, 1].
+  CHECK(run_command(stage + "--advance-progress 0.8") == 2);
+  for (const char* bad : {"0", "1.2", "-0.5"}) {
+    INFO(bad);
+    CHECK(run_command(stage + "--in-order-motions --advance-progress " + bad) == 2);
+  }
 }
 
 // experiment and demo parse the shared options from one list (shared_options), which the usage documents whole.
@@ -216,7 +222,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                           "--decoys", "12", "--in-order-motions", "--envs", "3",
                           "--ppo-lr", "1e-4", "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005",
                           "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32",
-                          "--escape-episodes", "3"},
+                          "--escape-episodes", "3", "--advance-progress", "0.75"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);
   CHECK(o.experiment.ppo.lr == 1e-4);
@@ -233,6 +239,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.handover_starts == 0.5);
   CHECK(o.zoo.decoys == 12);
   CHECK(o.zoo.mpe.selection.in_order);
+  CHECK(o.zoo.mpe.advance_progress == 0.75f);
   const rl::ExperimentOptions some = rl::experiment_options(rl::shared_options(
       {"--calibrated-progress", "1", "--calibrated-motions", "lift the grasped blue block, reach the blue block"}, {}));
   const auto schema = victor::schemas::paper_sim();
@@ -244,6 +251,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts
   CHECK(paper.zoo.decoys == 0);                               // and the arbitrary videos alone as l^n
   CHECK(!paper.zoo.mpe.selection.in_order);                   // and motion* per frame, at any candidate
+  CHECK(paper.zoo.mpe.advance_progress == 0);
   CHECK(paper.experiment.ppo.lr == 3e-3);                       // Table 12's learning rate
   CHECK(paper.experiment.ppo.epochs == rl::PpoConfig{}.epochs);  // and PpoConfig's own defaults
   CHECK(paper.experiment.ppo.entropy == 0.03);                  // but for a larger entropy bonus
@@ -418,6 +426,13 @@ TEST_CASE("victor reads progress on each motion's range when calibrated", "[expe
   rl::TrainedMpe flat = mpe;
   flat.range.end[4] = flat.range.start[4] + 1;
   CHECK_THROWS_WITH(rl::victor_reward<victor::Hierarchical>(flat, s.mpe, task, 1), Catch::Contains("motion 4 starts at"));
+  // The bars of advance_progress are read off the same range, and refuse the flat motion too.
+  s.mpe.calibrated_progress = 0;
+  s.mpe.selection.in_order = true;
+  s.mpe.advance_progress = 0.8f;
+  CHECK_NOTHROW(rl::victor_reward<victor::Hierarchical>(mpe, s.mpe, task, 1));
+  CHECK_THROWS_WITH(rl::victor_reward<victor::Hierarchical>(flat, s.mpe, task, 1),
+                    Catch::Contains("advance_bars: motion 4 starts at"));
 }
 
 namespace {

@@ -159,7 +159,18 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   const fs::path order_report = scratch("learn-order.json");
   REQUIRE(run(eval + model.string() + " --in-order-motions", order_report.string()) == 0);
   std::ifstream order_in(order_report);
-  CHECK(nlohmann::json::parse(order_in)["in_order"] == true);
+  const auto ordered = nlohmann::json::parse(order_in);
+  CHECK(ordered["in_order"] == true);
+  CHECK(ordered["advance_progress"] == 0);
+  // The bars of --advance-progress come from the progress range too: refused on the ill-posed one, read on the
+  // planted one.
+  CHECK(run(eval + model.string() + " --in-order-motions --advance-progress 0.8") == 1);
+  const fs::path barred_report = scratch("learn-barred.json");
+  REQUIRE(run(eval + ranged.string() + " --in-order-motions --advance-progress 0.8", barred_report.string()) == 0);
+  std::ifstream barred_in(barred_report);
+  CHECK(nlohmann::json::parse(barred_in)["advance_progress"].get<float>() == 0.8f);
+  CHECK(run(eval + model.string() + " --advance-progress 0.8") == 2);  // only with --in-order-motions
+  CHECK(run(eval + model.string() + " --in-order-motions --advance-progress 0") == 2);
   CHECK(run(eval + model.string() + " --in-order-motions 1") == 2);  // a switch takes no value
   CHECK(run(eval + model.string() + " --split train --stickiness 0.6") == 0);
   CHECK(run(eval + model.string() + " --split test") == 2);

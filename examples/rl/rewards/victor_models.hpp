@@ -75,6 +75,12 @@ struct MpeSettings {
   // 3.36 against the paper's 3.16 on video set 0 (pick the blue block 1.00 on every seed), but 1.68 against 1.74
   // on video set 4 (pick .28 against .29): not shown to help (issue 5's notes).
   std::vector<MotionId> calibrated_motions;
+  // With selection.in_order, in (0, 1]: FilteredSelection::advance_bar from advance_bars(range, this), so that
+  // motion* steps past the furthest motion read only once it was read this far along its measured range. 0: no bar.
+  // Off: at 0.8 the 11-task success sum (6 PPO seeds, video set 0) was 4.56 against the argmax's 3.82 and
+  // in_order's 3.84, the oracle's potential where the episodes end 7.04 against 6.88 and 6.72: about one standard
+  // error, on one video set (issue 5's notes).
+  float advance_progress = 0;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
 
@@ -138,8 +144,10 @@ std::shared_ptr<RewardFunction> victor_pipeline(const TrainedMpe& mpe, const Mpe
                                                 int task, float gamma) {
   using Evaluator = VictorEvaluator<Progress>;
   using Model = RewardModel<GroundTruthStates, ExactMatch, Evaluator, Potential>;
+  FilteredSelection selection = s.selection;
+  if (s.advance_progress > 0) selection.advance_bar = advance_bars(mpe.range, s.advance_progress);
   Evaluator evaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, std::move(progress), s.lambda_c,
-                      s.selection);
+                      std::move(selection));
   return std::make_shared<ModelReward<Model>>(
       Model(GroundTruthStates{}, ExactMatch{}, std::move(evaluator), Potential{}, gamma), toy_task_knowledge(task),
       ObservationNeeds{.frames = true});

@@ -41,7 +41,8 @@ struct ZooSettings {
   // empty gripper low over the open tray, where the motion head read "place the blue block down to the drawer" and
   // the potential was 0.92 of the task's. Off: 17 cut that reading from about half of the policy's frames after the
   // drawer to a tenth, but the policy then stalled at the handle or by the block, and the 11-task sum (3 PPO
-  // seeds, video set 0) fell from 3.16 to 2.77 (issue 5's notes).
+  // seeds, video set 0) fell from 3.16 to 2.77. Re-measured on 6 seeds of set 0: 3.42 against 3.82, though they
+  // turned on "open the light then open the drawer then reach the blue block" (0.49 against 0; issue 5's notes).
   int decoys = 0;
   int frame = 64;        // frames are rendered at frame x frame (the MPE's input size)
   double validation_share = 0.2;  // held-out motion videos per motion, as a share of per_motion (at least 2)

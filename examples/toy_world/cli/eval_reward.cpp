@@ -249,6 +249,7 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
       {"context_lag", learned.mpe.context_lag()},
       {"stickiness", learned.selection.stickiness},
       {"in_order", learned.selection.in_order},
+      {"advance_progress", learned.advance_progress},
       {"lambda_c", learned.lambda_c},
       {"lambda_m", learned.lambda_m},
       {"progress_range", range}};
@@ -256,7 +257,8 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
 
 int run(const std::vector<std::string>& argv) {
   const cli::Args args(argv,
-                       {"--data", "--model", "--split", "--hold-margin", "--stickiness", "--lambda-c", "--calibrated-progress"},
+                       {"--data", "--model", "--split", "--hold-margin", "--stickiness", "--lambda-c",
+                        "--calibrated-progress", "--advance-progress"},
                        {"--in-order-motions"});
   const std::filesystem::path data_dir = args.required("--data"), model_path = args.required("--model");
   const std::string split = args.get("--split").value_or("validation");
@@ -269,6 +271,11 @@ int run(const std::vector<std::string>& argv) {
   learned.selection.stickiness = args.number<float>("--stickiness", learned.selection.stickiness, 0.f, 0.999f);
   learned.lambda_c = args.number<float>("--lambda-c", learned.lambda_c, 0.f, 1.f);
   learned.selection.in_order = args.flag("--in-order-motions");
+  if (args.get("--advance-progress")) {
+    if (!learned.selection.in_order) throw cli::usage_error("--advance-progress P needs --in-order-motions");
+    learned.advance_progress = args.number<float>("--advance-progress", 0.f, 0.f, 1.f);
+    if (!(learned.advance_progress > 0)) throw cli::usage_error("--advance-progress expects P in (0, 1], got 0");
+  }
   const DatasetReader val(data_dir, split == "train" ? Split::train : Split::validation);
   // 0: the paper's WellPosedProgress{lambda_m}; in (0, 1]: each motion read on its own range, this at its mean end.
   const double calibrated = args.number("--calibrated-progress", 0.0, 0.0, 1.0);
@@ -286,5 +293,6 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward", "measure a trained reward model on the validation split (JSON)",
                                       "--data DIR --model MODEL.safetensors [--split validation|train] [--hold-margin M] "
-                                      "[--stickiness S] [--lambda-c C] [--in-order-motions] [--calibrated-progress X]",
+                                      "[--stickiness S] [--lambda-c C] [--in-order-motions [--advance-progress P]] "
+                                      "[--calibrated-progress X]",
                                       victor::toyworld::run});

@@ -168,21 +168,27 @@ struct LearnedReward {
   float lambda_m = WellPosedProgress{}.lambda_m;  // train-reward sets it with choose_lambda_m
   // The MPE's progress range on its training videos, which lambda_m was chosen from; for CalibratedProgress.
   std::optional<ProgressRange> progress_range;
+  // With selection.in_order, in (0, 1]: selection.advance_bar from advance_bars(progress range, this); 0: none.
+  float advance_progress = 0;
 
   LearnedVictor reward_model() const { return reward_model(WellPosedProgress{lambda_m}); }
   template <class Progress>
   LearnedVictorWith<Progress> reward_model(Progress progress) const {
+    FilteredSelection barred = selection;
+    if (advance_progress > 0) barred.advance_bar = advance_bars(range(), advance_progress);
     return LearnedVictorWith<Progress>(
         ClassifierStates<>(states, {}, hold_margins), ExactMatch{},
-        LearnedEvaluatorWith<Progress>(mpe, text, {}, {}, std::move(progress), lambda_c, selection));
+        LearnedEvaluatorWith<Progress>(mpe, text, {}, {}, std::move(progress), lambda_c, std::move(barred)));
   }
 
-  // Each motion read on its own range (CalibratedProgress). Throws victor::format_error when the checkpoint
-  // predates the stored range.
-  CalibratedProgress calibrated_progress(float at_end = 1) const {
+  // Each motion read on its own range (CalibratedProgress).
+  CalibratedProgress calibrated_progress(float at_end = 1) const { return CalibratedProgress(range(), at_end); }
+
+  // The stored progress range. Throws victor::format_error when the checkpoint predates it.
+  const ProgressRange& range() const {
     if (!progress_range)
       throw format_error("learned reward: no progress range (a checkpoint older than 'progress_range'); retrain it");
-    return CalibratedProgress(*progress_range, at_end);
+    return *progress_range;
   }
 
   // One file: "mpe.*" and "state.*" tensors, the architecture, text encoder, lambda_m and the progress range in the metadata,

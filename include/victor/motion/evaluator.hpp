@@ -2,10 +2,12 @@
 // candidates from S(m, l^mo) through a Selection rule (the paper's argmax, or a filter over the environment's
 // frames); confidence of motion* against l^n through a ConfidenceRule; the first motion with progress 0 when
 // confidence <= lambda_c; otherwise progress from S(p, l^motion) (and motion*'s MotionId, for a rule that reads
-// it: MotionAwareProgress). A MotionEvaluator. A model with a motion context (MpeHeadConfig::context_lag) gets
-// each environment's base embeddings of its recent frames.
+// it: MotionAwareProgress); a Selection with a progressed() hook is told S(p, l^motion) of each frame's motion*
+// (FilteredSelection::advance_bar). A MotionEvaluator. A model with a motion context (MpeHeadConfig::context_lag)
+// gets each environment's base embeddings of its recent frames.
 #pragma once
 
+#include <limits>
 #include <span>
 #include <string>
 #include <utility>
@@ -151,9 +153,13 @@ class MotionProgressEvaluator {
     const int best = selection_(std::span<const float>(ws.similarity), stage, ws.memory[i]);
     const float s_star = ws.similarity[std::size_t(best)];
     const float confidence = float(confidence_(s_star, float(sim_(ws.m.row(r), t.arbitrary.row(0)))));
-    if (!(confidence > lambda_c_)) return {0, 0.0f, confidence};
-    const float s_progress = float(sim_(ws.p.row(r), candidates.row(best)));
+    const bool confident = confidence > lambda_c_;
+    const float s_progress =
+        confident ? float(sim_(ws.p.row(r), candidates.row(best))) : -std::numeric_limits<float>::infinity();
     const MotionId motion = t.stage_motion_ids[std::size_t(stage)][std::size_t(best)];
+    if constexpr (requires { selection_.progressed(s_progress, motion, ws.memory[i]); })
+      selection_.progressed(s_progress, motion, ws.memory[i]);  // a Selection that weighs progress hears it
+    if (!confident) return {0, 0.0f, confidence};
     return {best, read_progress(progress_, s_progress, motion), confidence};
   }
 

@@ -34,6 +34,24 @@ struct ProgressRange {
   std::vector<int> videos;
 };
 
+// Throws victor::shape_error, naming `who`, unless the range has one start, end and video count per motion and
+// every motion was measured on videos, its mean start a finite distance above its mean end (a motion the model
+// brings nearer its text).
+inline void check_progress_range(const ProgressRange& r, const std::string& who) {
+  if (r.end.size() != r.start.size() || r.videos.size() != r.start.size())
+    throw shape_error(who + ": " + std::to_string(r.start.size()) + " starts, " + std::to_string(r.end.size()) +
+                      " ends and " + std::to_string(r.videos.size()) +
+                      " video counts, expected one of each per motion");
+  for (std::size_t b = 0; b < r.start.size(); ++b) {
+    if (r.videos[b] <= 0)
+      throw shape_error(who + ": motion " + std::to_string(b) + " has no video its range was measured on");
+    if (!std::isfinite(r.start[b]) || !std::isfinite(r.end[b]) || !(r.start[b] > r.end[b]) || !(r.end[b] >= 0))
+      throw shape_error(who + ": motion " + std::to_string(b) + " starts at distance " + std::to_string(r.start[b]) +
+                        " and ends at " + std::to_string(r.end[b]) +
+                        ", expected finite distances >= 0 with the start above the end");
+  }
+}
+
 // Beyond the paper: each motion's progress on its own measured range. A trained MPE rarely brings p onto l^b: a
 // motion's videos may begin 24 units from l^b and end 14 away, so WellPosedProgress reads it from 0.09 to 0.48 and
 // a motion with a short range barely moves the potential (issue 5's notes). Here distance start_b reads 0 and
@@ -48,17 +66,8 @@ class CalibratedProgress {
   explicit CalibratedProgress(const ProgressRange& r, float at_end = 1) : at_end_(at_end) {
     if (!(at_end > 0 && at_end <= 1))
       throw shape_error("CalibratedProgress: at_end is " + std::to_string(at_end) + ", expected a value in (0, 1]");
-    if (r.end.size() != r.start.size() || r.videos.size() != r.start.size())
-      throw shape_error("CalibratedProgress: " + std::to_string(r.start.size()) + " starts, " +
-                        std::to_string(r.end.size()) + " ends and " + std::to_string(r.videos.size()) +
-                        " video counts, expected one of each per motion");
+    check_progress_range(r, "CalibratedProgress");
     for (std::size_t b = 0; b < r.start.size(); ++b) {
-      if (r.videos[b] <= 0)
-        throw shape_error("CalibratedProgress: motion " + std::to_string(b) + " has no video to calibrate on");
-      if (!std::isfinite(r.start[b]) || !std::isfinite(r.end[b]) || !(r.start[b] > r.end[b]) || !(r.end[b] >= 0))
-        throw shape_error("CalibratedProgress: motion " + std::to_string(b) + " starts at distance " +
-                          std::to_string(r.start[b]) + " and ends at " + std::to_string(r.end[b]) +
-                          ", expected finite distances >= 0 with the start above the end");
       start_.push_back(float(r.start[b]));
       end_.push_back(float(r.end[b]));
     }

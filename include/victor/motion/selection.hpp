@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "victor/error.hpp"
+#include "victor/motion/progress.hpp"
 #include "victor/observation.hpp"
 
 namespace victor {
@@ -37,16 +38,24 @@ struct PerFrameSelection {
 // and there the motion head can read the stage's last motion, a spike of the potential that the policy loses
 // again by moving on. And a gripper parked where a later motion ends (the empty gripper at the handle of the
 // drawer just opened, where "place the blue block down to the drawer" ends) reads the motion it has reached.
+//
+// With in_order, `advance_bar` (one distance per MotionId, from advance_bars) also holds the step past the
+// furthest motion read until a frame has read that motion within its bar: -S(p, l^b) <= advance_bar[b], which
+// the evaluator reports through progressed(). The empty gripper beside the blue block, short of it, then reads
+// "reach the blue block", not the next motion "lift the grasped blue block" (the escape probe's wall tops at
+// "reach the blue block" read lift in 50 of 93 on video set 0; issue 5's notes). Empty: no bar.
 struct FilteredSelection {
   float stickiness = 0.6f;
   float temperature = 1.0f;
   bool in_order = false;
+  std::vector<float> advance_bar;
 
   struct state_type {
     StageIndex stage = -1;  // the stage the belief is over; -1 before the first frame
     std::vector<float> belief;
-    int reached = -1;  // with in_order: the furthest candidate read in the stage
-    int read = 0;      // with in_order: motion* of the last frame
+    int reached = -1;   // with in_order: the furthest candidate read in the stage
+    int read = 0;       // with in_order: motion* of the last frame
+    bool done = false;  // with advance_bar: a frame has read the furthest motion within its bar
   };
 
   int operator()(std::span<const float> similarity, StageIndex stage, state_type& st) const {
@@ -55,9 +64,10 @@ struct FilteredSelection {
       if (!(stickiness >= 0 && stickiness < 1) || !(temperature > 0))
         throw error("FilteredSelection: stickiness must lie in [0, 1) and temperature be > 0, got " +
                     std::to_string(stickiness) + " and " + std::to_string(temperature));
+      if (!advance_bar.empty() && !in_order) throw error("FilteredSelection: advance_bar needs in_order");
       st.stage = stage;
       st.belief.assign(k, 1.0f / float(k));
-      st.reached = -1, st.read = 0;
+      st.reached = -1, st.read = 0, st.done = false;
     }
     const float top = *std::max_element(similarity.begin(), similarity.end());
     const float anywhere = (1.0f - stickiness) / float(k);
@@ -71,9 +81,37 @@ struct FilteredSelection {
     for (float& b : st.belief) b /= total;
     const int pick = int(std::max_element(st.belief.begin(), st.belief.end()) - st.belief.begin());
     if (!in_order) return pick;
-    if (pick <= st.reached + 1) st.read = pick, st.reached = std::max(st.reached, pick);
+    const bool may_advance = advance_bar.empty() || st.reached < 0 || st.done;
+    if (pick <= st.reached || (pick == st.reached + 1 && may_advance)) {
+      if (pick > st.reached) st.reached = pick, st.done = false;
+      st.read = pick;
+    }
     return st.read;
   }
+
+  // The evaluator's report after each frame: S(p, l^b) at motion* b, -infinity where no motion was confident.
+  void progressed(float s, MotionId b, state_type& st) const {
+    if (advance_bar.empty()) return;
+    if (b < 0 || std::size_t(b) >= advance_bar.size())
+      throw shape_error("FilteredSelection: motion " + std::to_string(b) + " is outside the " +
+                        std::to_string(advance_bar.size()) + " motions of advance_bar");
+    st.done = st.done || (st.read == st.reached && -s <= advance_bar[std::size_t(b)]);
+  }
 };
+
+// Each motion's bar for FilteredSelection::advance_bar: the distance a fraction `progress` of the way from its
+// mean start to its mean end on the training videos, end_b + (1 - progress)(start_b - end_b); at 1 a motion
+// must be read as near its text as its videos end on average. The bar is per motion because motions' videos end at
+// different distances from their texts, so no single reading of progress marks every motion's end. Throws
+// victor::shape_error as check_progress_range does and for `progress` outside (0, 1].
+inline std::vector<float> advance_bars(const ProgressRange& r, float progress) {
+  if (!(progress > 0 && progress <= 1))
+    throw shape_error("advance_bars: progress is " + std::to_string(progress) + ", expected a value in (0, 1]");
+  check_progress_range(r, "advance_bars");
+  std::vector<float> bar;
+  for (std::size_t b = 0; b < r.start.size(); ++b)
+    bar.push_back(float(r.end[b] + (1 - double(progress)) * (r.start[b] - r.end[b])));
+  return bar;
+}
 
 }  // namespace victor
