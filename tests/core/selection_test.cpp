@@ -173,3 +173,15 @@ TEST_CASE("advance_bars puts each motion's bar a fraction of the way from its me
   flat.end[0] = 20;
   CHECK_THROWS_WITH(advance_bars(flat, 0.5f), Catch::Contains("advance_bars: motion 0 starts at distance 20"));
 }
+
+TEST_CASE("with_advance_bars sets the bars for a progress above 0 and leaves the selection alone at 0",
+          "[core][selection]") {
+  const ProgressRange range{.start = {20, 30}, .end = {10, 14}, .videos = {3, 4}};
+  FilteredSelection in_order;
+  in_order.in_order = true, in_order.stickiness = 0.25f;
+  const FilteredSelection barred = with_advance_bars(in_order, range, 0.75f);
+  CHECK(barred.advance_bar == std::vector<float>{12.5f, 18});
+  CHECK((barred.in_order && barred.stickiness == 0.25f));  // the rest is kept
+  CHECK(with_advance_bars(in_order, range, 0.0f).advance_bar.empty());
+  CHECK_THROWS_WITH(with_advance_bars(in_order, range, -0.5f), Catch::Contains("expected a value in (0, 1]"));
+}

@@ -79,7 +79,7 @@ struct MpeSettings {
   // motion* steps past the furthest motion read only once it was read this far along its measured range. 0: no bar.
   // Off: at 0.8 the 11-task success sum (6 PPO seeds, video set 0) was 4.56 against the argmax's 3.82 and
   // in_order's 3.84, the oracle's potential where the episodes end 7.04 against 6.88 and 6.72: about one standard
-  // error, on one video set (issue 5's notes).
+  // error; on video set 4 (3 seeds) it was 2.21 against 2.90 and 2.52 (issue 5's notes).
   float advance_progress = 0;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
@@ -144,10 +144,8 @@ std::shared_ptr<RewardFunction> victor_pipeline(const TrainedMpe& mpe, const Mpe
                                                 int task, float gamma) {
   using Evaluator = VictorEvaluator<Progress>;
   using Model = RewardModel<GroundTruthStates, ExactMatch, Evaluator, Potential>;
-  FilteredSelection selection = s.selection;
-  if (s.advance_progress > 0) selection.advance_bar = advance_bars(mpe.range, s.advance_progress);
   Evaluator evaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, std::move(progress), s.lambda_c,
-                      std::move(selection));
+                      with_advance_bars(s.selection, mpe.range, s.advance_progress));
   return std::make_shared<ModelReward<Model>>(
       Model(GroundTruthStates{}, ExactMatch{}, std::move(evaluator), Potential{}, gamma), toy_task_knowledge(task),
       ObservationNeeds{.frames = true});

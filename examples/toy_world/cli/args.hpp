@@ -79,4 +79,14 @@ inline std::vector<std::string> split_list(const std::string& list) {
   return out;
 }
 
+// --advance-progress P, shared by the commands that read FilteredSelection::advance_bar: P in (0, 1], and only with
+// --in-order-motions (`in_order`), whose step past the furthest motion the bar holds; absent: 0, no bar.
+inline float advance_progress_option(const Args& a, bool in_order) {
+  if (!a.get("--advance-progress")) return 0;
+  if (!in_order) throw usage_error("--advance-progress P needs --in-order-motions");
+  const float p = a.number("--advance-progress", 0.f, 0.f, 1.f);
+  if (!(p > 0)) throw usage_error("--advance-progress expects P in (0, 1], got 0");
+  return p;
+}
+
 }  // namespace victor::toyworld::cli

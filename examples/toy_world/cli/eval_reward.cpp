@@ -271,11 +271,7 @@ int run(const std::vector<std::string>& argv) {
   learned.selection.stickiness = args.number<float>("--stickiness", learned.selection.stickiness, 0.f, 0.999f);
   learned.lambda_c = args.number<float>("--lambda-c", learned.lambda_c, 0.f, 1.f);
   learned.selection.in_order = args.flag("--in-order-motions");
-  if (args.get("--advance-progress")) {
-    if (!learned.selection.in_order) throw cli::usage_error("--advance-progress P needs --in-order-motions");
-    learned.advance_progress = args.number<float>("--advance-progress", 0.f, 0.f, 1.f);
-    if (!(learned.advance_progress > 0)) throw cli::usage_error("--advance-progress expects P in (0, 1], got 0");
-  }
+  learned.advance_progress = cli::advance_progress_option(args, learned.selection.in_order);
   const DatasetReader val(data_dir, split == "train" ? Split::train : Split::validation);
   // 0: the paper's WellPosedProgress{lambda_m}; in (0, 1]: each motion read on its own range, this at its mean end.
   const double calibrated = args.number("--calibrated-progress", 0.0, 0.0, 1.0);

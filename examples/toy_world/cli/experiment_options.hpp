@@ -79,11 +79,7 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
     if (mpe.calibrated_motions.empty()) throw toyworld::cli::usage_error("--calibrated-motions needs a motion");
   }
   mpe.selection.in_order = a.flag("--in-order-motions");
-  if (a.get("--advance-progress")) {
-    if (!mpe.selection.in_order) throw toyworld::cli::usage_error("--advance-progress P needs --in-order-motions");
-    mpe.advance_progress = a.number("--advance-progress", 0.0f, 0.0f, 1.0f);
-    if (!(mpe.advance_progress > 0)) throw toyworld::cli::usage_error("--advance-progress expects P in (0, 1], got 0");
-  }
+  mpe.advance_progress = toyworld::cli::advance_progress_option(a, mpe.selection.in_order);
   const auto seed = a.number<std::uint64_t>("--seed", 0, 0, UINT64_MAX);
   o.zoo.seed = o.zoo.mpe.train.seed = o.zoo.liv.seed = o.zoo.lorel.seed = seed;
   o.zoo.threads = o.experiment.threads;

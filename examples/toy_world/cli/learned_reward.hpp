@@ -174,8 +174,9 @@ struct LearnedReward {
   LearnedVictor reward_model() const { return reward_model(WellPosedProgress{lambda_m}); }
   template <class Progress>
   LearnedVictorWith<Progress> reward_model(Progress progress) const {
-    FilteredSelection barred = selection;
-    if (advance_progress > 0) barred.advance_bar = advance_bars(range(), advance_progress);
+    // range() only when asked for: a checkpoint older than its progress range still reads without a bar.
+    FilteredSelection barred =
+        advance_progress != 0 ? with_advance_bars(selection, range(), advance_progress) : selection;
     return LearnedVictorWith<Progress>(
         ClassifierStates<>(states, {}, hold_margins), ExactMatch{},
         LearnedEvaluatorWith<Progress>(mpe, text, {}, {}, std::move(progress), lambda_c, std::move(barred)));

@@ -114,4 +114,10 @@ inline std::vector<float> advance_bars(const ProgressRange& r, float progress) {
   return bar;
 }
 
+// `selection` with advance_bar from advance_bars(r, progress) when progress > 0; unchanged (no bar) at 0.
+inline FilteredSelection with_advance_bars(FilteredSelection selection, const ProgressRange& r, float progress) {
+  if (progress != 0) selection.advance_bar = advance_bars(r, progress);
+  return selection;
+}
+
 }  // namespace victor
