@@ -159,6 +159,47 @@ TEST_CASE("FilteredSelection in_order with advance_bar steps past the furthest m
   CHECK(open(second, 0, free) == 1);
 }
 
+TEST_CASE("FilteredSelection's lapse_bar un-meets the bar of a motion read farther than it", "[core][selection]") {
+  // Motions 10 and 11: bars 5 and 6, lapsing beyond 8 and 9.
+  std::vector<float> bar(14, 0.0f), lapse(14, 0.0f);
+  bar[10] = 5, bar[11] = 6, lapse[10] = 8, lapse[11] = 9;
+  const FilteredSelection gated{.stickiness = 0.0f, .in_order = true, .advance_bar = bar, .lapse_bar = lapse};
+  using Frame = std::array<float, 2>;
+  const Frame first{-1.0f, -2.0f}, second{-2.0f, -1.0f};
+  constexpr float unread = -std::numeric_limits<float>::infinity();
+  struct Step {
+    const Frame* frame;
+    int motion;  // motion* expected
+    float s;     // S(p, l^b) reported at motion* b
+  };
+  const std::vector<Step> steps = {
+      // Met at 5, then lapsed by a frame read at 9 (beyond 8): the second is held.
+      {&first, 0, -5.0f}, {&first, 0, -9.0f}, {&second, 0, -7.0f},
+      // 7 lies between the bar and the lapse: still unmet. Met again at 4; a frame between, or read as no
+      // motion, keeps it met, so the second follows.
+      {&second, 0, -4.0f}, {&first, 0, -7.5f}, {&first, 0, unread}, {&second, 1, -20.0f}};
+  FilteredSelection::state_type st;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    INFO("frame " << k);
+    const int read = gated(*steps[k].frame, 0, st);
+    CHECK(read == steps[k].motion);
+    gated.progressed(steps[k].s, victor::MotionId(10 + read), st);
+  }
+  // Without it (the sticky bar), the frame read at 9 leaves the bar met: the second follows at frame 2.
+  FilteredSelection sticky = gated;
+  sticky.lapse_bar.clear();
+  FilteredSelection::state_type once;
+  for (const float s : {-5.0f, -9.0f}) {
+    CHECK(sticky(first, 0, once) == 0);
+    sticky.progressed(s, 10, once);
+  }
+  CHECK(sticky(second, 0, once) == 1);
+  FilteredSelection misfit = gated;
+  misfit.lapse_bar.resize(3);
+  FilteredSelection::state_type fresh;
+  CHECK_THROWS_WITH(misfit(first, 0, fresh), Catch::Contains("lapse_bar has 3 motions, expected advance_bar's 14"));
+}
+
 TEST_CASE("advance_bars puts each motion's bar a fraction of the way from its measured start to its end",
           "[core][selection]") {
   const ProgressRange range{.start = {20, 30}, .end = {10, 14}, .videos = {3, 4}};
@@ -184,4 +225,13 @@ TEST_CASE("with_advance_bars sets the bars for a progress above 0 and leaves the
   CHECK((barred.in_order && barred.stickiness == 0.25f));  // the rest is kept
   CHECK(with_advance_bars(in_order, range, 0.0f).advance_bar.empty());
   CHECK_THROWS_WITH(with_advance_bars(in_order, range, -0.5f), Catch::Contains("expected a value in (0, 1]"));
+  // The lapse a quarter of the way: 10 + 0.75 * 10 and 14 + 0.75 * 16.
+  const FilteredSelection lapsing = with_advance_bars(in_order, range, 0.75f, 0.25f);
+  CHECK(lapsing.advance_bar == std::vector<float>{12.5f, 18});
+  CHECK(lapsing.lapse_bar == std::vector<float>{17.5f, 26});
+  CHECK(with_advance_bars(in_order, range, 0.75f).lapse_bar.empty());
+  for (const float bar : {0.0f, 0.25f, 0.2f}) {
+    INFO(bar);
+    CHECK_THROWS_WITH(with_advance_bars(in_order, range, bar, 0.25f), Catch::Contains("needs a progress above it"));
+  }
 }

@@ -199,6 +199,12 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
     INFO(bad);
     CHECK(run_command(stage + "--in-order-motions --advance-progress " + bad) == 2);
   }
+  // --lapse-progress: only with --advance-progress P, and in (0, P).
+  CHECK(run_command(stage + "--in-order-motions --lapse-progress 0.4") == 2);
+  for (const char* bad : {"0", "0.8", "0.9", "-0.1"}) {
+    INFO(bad);
+    CHECK(run_command(stage + "--in-order-motions --advance-progress 0.8 --lapse-progress " + bad) == 2);
+  }
 }
 
 // experiment and demo parse the shared options from one list (shared_options), which the usage documents whole.
@@ -222,7 +228,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                           "--decoys", "12", "--in-order-motions", "--envs", "3",
                           "--ppo-lr", "1e-4", "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005",
                           "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32",
-                          "--escape-episodes", "3", "--advance-progress", "0.75"},
+                          "--escape-episodes", "3", "--advance-progress", "0.75", "--lapse-progress", "0.4"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);
   CHECK(o.experiment.ppo.lr == 1e-4);
@@ -240,6 +246,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.decoys == 12);
   CHECK(o.zoo.mpe.selection.in_order);
   CHECK(o.zoo.mpe.advance_progress == 0.75f);
+  CHECK(o.zoo.mpe.lapse_progress == 0.4f);
   const rl::ExperimentOptions some = rl::experiment_options(rl::shared_options(
       {"--calibrated-progress", "1", "--calibrated-motions", "lift the grasped blue block, reach the blue block"}, {}));
   const auto schema = victor::schemas::paper_sim();
@@ -252,6 +259,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.decoys == 0);                               // and the arbitrary videos alone as l^n
   CHECK(!paper.zoo.mpe.selection.in_order);                   // and motion* per frame, at any candidate
   CHECK(paper.zoo.mpe.advance_progress == 0);
+  CHECK(paper.zoo.mpe.lapse_progress == 0);
   CHECK(paper.experiment.ppo.lr == 3e-3);                       // Table 12's learning rate
   CHECK(paper.experiment.ppo.epochs == rl::PpoConfig{}.epochs);  // and PpoConfig's own defaults
   CHECK(paper.experiment.ppo.entropy == 0.03);                  // but for a larger entropy bonus

@@ -168,7 +168,17 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   const fs::path barred_report = scratch("learn-barred.json");
   REQUIRE(run(eval + ranged.string() + " --in-order-motions --advance-progress 0.8", barred_report.string()) == 0);
   std::ifstream barred_in(barred_report);
-  CHECK(nlohmann::json::parse(barred_in)["advance_progress"].get<float>() == 0.8f);
+  const auto barred = nlohmann::json::parse(barred_in);
+  CHECK(barred["advance_progress"].get<float>() == 0.8f);
+  CHECK(barred["lapse_progress"] == 0);  // once met, met
+  // --lapse-progress L: only with --advance-progress P, and below it.
+  const std::string lapsing = eval + ranged.string() + " --in-order-motions --advance-progress 0.8 --lapse-progress ";
+  const fs::path lapse_report = scratch("learn-lapse.json");
+  REQUIRE(run(lapsing + "0.4", lapse_report.string()) == 0);
+  std::ifstream lapse_in(lapse_report);
+  CHECK(nlohmann::json::parse(lapse_in)["lapse_progress"].get<float>() == 0.4f);
+  CHECK(run(lapsing + "0.8") == 2);
+  CHECK(run(eval + ranged.string() + " --in-order-motions --lapse-progress 0.4") == 2);
   CHECK(run(eval + model.string() + " --advance-progress 0.8") == 2);  // only with --in-order-motions
   CHECK(run(eval + model.string() + " --in-order-motions --advance-progress 0") == 2);
   CHECK(run(eval + model.string() + " --in-order-motions 1") == 2);  // a switch takes no value

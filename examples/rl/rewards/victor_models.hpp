@@ -81,6 +81,10 @@ struct MpeSettings {
   // in_order's 3.84, the oracle's potential where the episodes end 7.04 against 6.88 and 6.72: about one standard
   // error; on video set 4 (3 seeds) it was 2.21 against 2.90 and 2.52 (issue 5's notes).
   float advance_progress = 0;
+  // With advance_progress, in (0, advance_progress): FilteredSelection::lapse_bar from advance_bars(range, this).
+  // Off: at 0.5 with the bar at 0.8, video set 4 (3 PPO seeds) summed 2.63 against the sticky bar's 2.21 and the
+  // argmax's 2.90, the oracle's end potential 6.39 against 5.64 and 6.07: within noise (issue 5's notes).
+  float lapse_progress = 0;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
 
@@ -145,7 +149,7 @@ std::shared_ptr<RewardFunction> victor_pipeline(const TrainedMpe& mpe, const Mpe
   using Evaluator = VictorEvaluator<Progress>;
   using Model = RewardModel<GroundTruthStates, ExactMatch, Evaluator, Potential>;
   Evaluator evaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, std::move(progress), s.lambda_c,
-                      with_advance_bars(s.selection, mpe.range, s.advance_progress));
+                      with_advance_bars(s.selection, mpe.range, s.advance_progress, s.lapse_progress));
   return std::make_shared<ModelReward<Model>>(
       Model(GroundTruthStates{}, ExactMatch{}, std::move(evaluator), Potential{}, gamma), toy_task_knowledge(task),
       ObservationNeeds{.frames = true});

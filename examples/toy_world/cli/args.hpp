@@ -89,4 +89,16 @@ inline float advance_progress_option(const Args& a, bool in_order) {
   return p;
 }
 
+// --lapse-progress L, for FilteredSelection::lapse_bar: L in (0, P), and only with --advance-progress P (`advance`);
+// absent: 0, a bar that once met stays met.
+inline float lapse_progress_option(const Args& a, float advance) {
+  const auto given = a.get("--lapse-progress");
+  if (!given) return 0;
+  if (advance == 0) throw usage_error("--lapse-progress L needs --advance-progress P");
+  const float lapse = a.number("--lapse-progress", 0.f, 0.f, advance);
+  if (!(lapse > 0 && lapse < advance))
+    throw usage_error("--lapse-progress expects L in (0, " + std::to_string(advance) + "), got " + *given);
+  return lapse;
+}
+
 }  // namespace victor::toyworld::cli

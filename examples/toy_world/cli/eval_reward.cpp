@@ -250,6 +250,7 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
       {"stickiness", learned.selection.stickiness},
       {"in_order", learned.selection.in_order},
       {"advance_progress", learned.advance_progress},
+      {"lapse_progress", learned.lapse_progress},
       {"lambda_c", learned.lambda_c},
       {"lambda_m", learned.lambda_m},
       {"progress_range", range}};
@@ -258,7 +259,7 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
 int run(const std::vector<std::string>& argv) {
   const cli::Args args(argv,
                        {"--data", "--model", "--split", "--hold-margin", "--stickiness", "--lambda-c",
-                        "--calibrated-progress", "--advance-progress"},
+                        "--calibrated-progress", "--advance-progress", "--lapse-progress"},
                        {"--in-order-motions"});
   const std::filesystem::path data_dir = args.required("--data"), model_path = args.required("--model");
   const std::string split = args.get("--split").value_or("validation");
@@ -272,6 +273,7 @@ int run(const std::vector<std::string>& argv) {
   learned.lambda_c = args.number<float>("--lambda-c", learned.lambda_c, 0.f, 1.f);
   learned.selection.in_order = args.flag("--in-order-motions");
   learned.advance_progress = cli::advance_progress_option(args, learned.selection.in_order);
+  learned.lapse_progress = cli::lapse_progress_option(args, learned.advance_progress);
   const DatasetReader val(data_dir, split == "train" ? Split::train : Split::validation);
   // 0: the paper's WellPosedProgress{lambda_m}; in (0, 1]: each motion read on its own range, this at its mean end.
   const double calibrated = args.number("--calibrated-progress", 0.0, 0.0, 1.0);
@@ -289,6 +291,7 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward", "measure a trained reward model on the validation split (JSON)",
                                       "--data DIR --model MODEL.safetensors [--split validation|train] [--hold-margin M] "
-                                      "[--stickiness S] [--lambda-c C] [--in-order-motions [--advance-progress P]] "
+                                      "[--stickiness S] [--lambda-c C] "
+                                      "[--in-order-motions [--advance-progress P [--lapse-progress L]]] "
                                       "[--calibrated-progress X]",
                                       victor::toyworld::run});

@@ -170,13 +170,15 @@ struct LearnedReward {
   std::optional<ProgressRange> progress_range;
   // With selection.in_order, in (0, 1]: selection.advance_bar from advance_bars(progress range, this); 0: none.
   float advance_progress = 0;
+  // With advance_progress, in (0, advance_progress): selection.lapse_bar from advance_bars(progress range, this).
+  float lapse_progress = 0;
 
   LearnedVictor reward_model() const { return reward_model(WellPosedProgress{lambda_m}); }
   template <class Progress>
   LearnedVictorWith<Progress> reward_model(Progress progress) const {
     // range() only when asked for: a checkpoint older than its progress range still reads without a bar.
     FilteredSelection barred =
-        advance_progress != 0 ? with_advance_bars(selection, range(), advance_progress) : selection;
+        advance_progress != 0 ? with_advance_bars(selection, range(), advance_progress, lapse_progress) : selection;
     return LearnedVictorWith<Progress>(
         ClassifierStates<>(states, {}, hold_margins), ExactMatch{},
         LearnedEvaluatorWith<Progress>(mpe, text, {}, {}, std::move(progress), lambda_c, std::move(barred)));

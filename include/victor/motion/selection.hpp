@@ -49,6 +49,9 @@ struct FilteredSelection {
   float temperature = 1.0f;
   bool in_order = false;
   std::vector<float> advance_bar;
+  // With advance_bar: a frame that reads the furthest motion farther than lapse_bar[b] un-meets its bar, so a
+  // gripper that was at the block and left must come back before lift may be read. Empty: once met, met.
+  std::vector<float> lapse_bar;
 
   struct state_type {
     StageIndex stage = -1;  // the stage the belief is over; -1 before the first frame
@@ -65,6 +68,9 @@ struct FilteredSelection {
         throw error("FilteredSelection: stickiness must lie in [0, 1) and temperature be > 0, got " +
                     std::to_string(stickiness) + " and " + std::to_string(temperature));
       if (!advance_bar.empty() && !in_order) throw error("FilteredSelection: advance_bar needs in_order");
+      if (!lapse_bar.empty() && lapse_bar.size() != advance_bar.size())
+        throw error("FilteredSelection: lapse_bar has " + std::to_string(lapse_bar.size()) +
+                    " motions, expected advance_bar's " + std::to_string(advance_bar.size()));
       st.stage = stage;
       st.belief.assign(k, 1.0f / float(k));
       st.reached = -1, st.read = 0, st.done = false;
@@ -95,7 +101,9 @@ struct FilteredSelection {
     if (b < 0 || std::size_t(b) >= advance_bar.size())
       throw shape_error("FilteredSelection: motion " + std::to_string(b) + " is outside the " +
                         std::to_string(advance_bar.size()) + " motions of advance_bar");
-    st.done = st.done || (st.read == st.reached && -s <= advance_bar[std::size_t(b)]);
+    if (st.read != st.reached) return;
+    if (-s <= advance_bar[std::size_t(b)]) st.done = true;
+    else if (!lapse_bar.empty() && std::isfinite(s) && -s > lapse_bar[std::size_t(b)]) st.done = false;
   }
 };
 
@@ -114,9 +122,16 @@ inline std::vector<float> advance_bars(const ProgressRange& r, float progress) {
   return bar;
 }
 
-// `selection` with advance_bar from advance_bars(r, progress) when progress > 0; unchanged (no bar) at 0.
-inline FilteredSelection with_advance_bars(FilteredSelection selection, const ProgressRange& r, float progress) {
+// `selection` with advance_bar from advance_bars(r, progress) when progress > 0, and lapse_bar from
+// advance_bars(r, lapse) when lapse > 0 too; unchanged (no bar) at progress 0. Throws victor::shape_error for a
+// lapse without a bar or not below it.
+inline FilteredSelection with_advance_bars(FilteredSelection selection, const ProgressRange& r, float progress,
+                                           float lapse = 0) {
+  if (lapse != 0 && !(progress > lapse))
+    throw shape_error("with_advance_bars: lapse " + std::to_string(lapse) + " needs a progress above it, got " +
+                      std::to_string(progress));
   if (progress != 0) selection.advance_bar = advance_bars(r, progress);
+  if (lapse != 0) selection.lapse_bar = advance_bars(r, lapse);
   return selection;
 }
 
