@@ -182,9 +182,10 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --calibrated-progress 1.5 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --handover-starts 2 --out /tmp/victor_rl_x") == 2);
   CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --decoys -1 --out /tmp/victor_rl_x") == 2);
-  // Out of range: no environment, a negative count, PPO settings that cannot train.
+  // Out of range: no environment, a negative count, PPO settings that cannot train, frames outside [32, 256].
   for (const char* bad : {"--envs 0", "--envs -1", "--ppo-lr 0", "--ppo-entropy -0.1", "--ppo-entropy-final -0.1", "--ppo-epochs 0",
-                          "--ppo-rollout 0", "--ppo-minibatch 0"}) {
+                          "--ppo-rollout 0", "--ppo-minibatch 0", "--frame-size 16", "--frame-size 300",
+                          "--frame-size 0"}) {
     INFO(bad);
     CHECK(run_command(std::string("experiment --tasks all --rewards stage --seeds 1 --out /tmp/victor_rl_x ") + bad) == 2);
   }
@@ -228,7 +229,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                           "--decoys", "12", "--in-order-motions", "--envs", "3",
                           "--ppo-lr", "1e-4", "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005",
                           "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32",
-                          "--escape-episodes", "3", "--advance-progress", "0.75", "--lapse-progress", "0.4"},
+                          "--escape-episodes", "3", "--advance-progress", "0.75", "--lapse-progress", "0.4",
+                          "--frame-size", "96"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);
   CHECK(o.experiment.ppo.lr == 1e-4);
@@ -247,6 +249,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.mpe.selection.in_order);
   CHECK(o.zoo.mpe.advance_progress == 0.75f);
   CHECK(o.zoo.mpe.lapse_progress == 0.4f);
+  CHECK(o.zoo.frame == 96);  // the videos, the environments' frames and the MPE's input alike
+  CHECK(o.zoo.mpe.encoder.input == 96);
   const rl::ExperimentOptions some = rl::experiment_options(rl::shared_options(
       {"--calibrated-progress", "1", "--calibrated-motions", "lift the grasped blue block, reach the blue block"}, {}));
   const auto schema = victor::schemas::paper_sim();
@@ -260,6 +264,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(!paper.zoo.mpe.selection.in_order);                   // and motion* per frame, at any candidate
   CHECK(paper.zoo.mpe.advance_progress == 0);
   CHECK(paper.zoo.mpe.lapse_progress == 0);
+  CHECK(paper.zoo.frame == 64);
+  CHECK(paper.zoo.mpe.encoder.input == 64);
   CHECK(paper.experiment.ppo.lr == 3e-3);                       // Table 12's learning rate
   CHECK(paper.experiment.ppo.epochs == rl::PpoConfig{}.epochs);  // and PpoConfig's own defaults
   CHECK(paper.experiment.ppo.entropy == 0.03);                  // but for a larger entropy bonus
@@ -333,6 +339,24 @@ TEST_CASE("the zoo's ensemble averages the potentials of its MPE candidates", "[
     apart = std::max(apart, std::abs(alone[0][t] - alone[1][t]));
   }
   CHECK(apart > 1e-3);  // two different models, so their mean is neither one
+}
+
+// ZooSettings::frame (--frame-size): the videos are rendered, and the MPE reads them, at that size rather than 64.
+TEST_CASE("the zoo trains and reads the MPE at its frame size", "[experiment]") {
+  const int task = tw::task_index("pick the blue block");
+  const std::vector<tw::World> frames = tw::run_task(task, 3).frames;
+  std::vector<std::vector<double>> curve;
+  for (int size : {64, 48}) {
+    INFO(size);
+    rl::ZooSettings s = tiny_zoo();
+    s.frame = s.mpe.encoder.input = size;
+    CHECK(rl::motion_videos(*victor::schemas::paper_sim(), 3, s.frame, 1).videos.front().frames.front().width == size);
+    const auto reward = rl::RewardZoo(s, {"victor"}, nullptr).make("victor", task);
+    curve.push_back(rl::potential_curve(*reward, frames, task, size));
+    REQUIRE(curve.back().size() == frames.size());
+    for (double phi : curve.back()) CHECK(std::isfinite(phi));
+  }
+  CHECK(curve[0] != curve[1]);  // the same videos and seeds, seen at another size
 }
 
 // ZooSettings::handover_starts: motion_videos' `handover` share of videos begins at toyworld::handover_start.

@@ -44,7 +44,9 @@ struct ZooSettings {
   // seeds, video set 0) fell from 3.16 to 2.77. Re-measured on 6 seeds of set 0: 3.42 against 3.82, though they
   // turned on "open the light then open the drawer then reach the blue block" (0.49 against 0; issue 5's notes).
   int decoys = 0;
-  int frame = 64;        // frames are rendered at frame x frame (the MPE's input size)
+  // Frames are rendered at frame x frame; --frame-size sets it and the MPE's input size (mpe.encoder.input) alike,
+  // since the encoder resamples any other size to its own.
+  int frame = 64;
   double validation_share = 0.2;  // held-out motion videos per motion, as a share of per_motion (at least 2)
   // Beyond the paper: the share of motion videos (training and held-out) that start where another object's stage
   // has just ended (motion_videos' `handover`). With 0, the paper's, a stage's first motion is seen only from
