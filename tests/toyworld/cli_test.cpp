@@ -15,6 +15,7 @@
 #include "dataset.hpp"
 #include "support/checkpoint_metadata.hpp"
 #include "victor/io/image_io.hpp"
+#include "victor/io/safetensors.hpp"
 
 namespace fs = std::filesystem;
 
@@ -78,6 +79,24 @@ TEST_CASE("make-dataset writes a dataset the reader opens", "[toyworld][cli]") {
   const victor::toyworld::DatasetReader r(out, victor::toyworld::Split::train);
   CHECK(r.episode_count() > 0);
   CHECK(r.width() == 32);
+}
+
+// train-reward's MPE reads frames at the dataset's size, as experiment's --frame-size: a 48-pixel dataset gives a
+// 48-pixel encoder input in the checkpoint (the default is 64), which eval-reward then reads. Frame sizes the
+// MPE does not train at are refused before anything is written.
+TEST_CASE("train-reward trains the MPE at the dataset's frame size", "[toyworld][cli]") {
+  const fs::path data = scratch("size-data"), model = scratch("size-model.safetensors");
+  const std::string tiny = "make-dataset --per-motion 2 --per-task 1 --arbitrary 2 --per-misordered 1 --seed 3 ";
+  REQUIRE(run(tiny + "--size 48 --out " + data.string()) == 0);
+  REQUIRE(run("train-reward --data " + data.string() + " --out " + model.string() + " --steps 2 --state-steps 2") == 0);
+  const auto f = victor::safetensors::open(model);
+  CHECK(nlohmann::json::parse(f.metadata().at("mpe.encoder"))["input"] == 48);
+  CHECK(run("eval-reward --data " + data.string() + " --model " + model.string()) == 0);
+
+  const fs::path small = scratch("size-data-24"), refused = scratch("size-refused.safetensors");
+  REQUIRE(run(tiny + "--size 24 --out " + small.string()) == 0);
+  CHECK(run("train-reward --data " + small.string() + " --out " + refused.string() + " --steps 2") == 1);
+  CHECK_FALSE(fs::exists(refused));
 }
 
 // The learned reward's two commands on a dataset with one validation episode of each kind (episode i

@@ -46,6 +46,7 @@ using LearnedVictor = LearnedVictorWith<WellPosedProgress>;
 // down, or moving it from placing it, since only the direction differs. Its encoder pass over the context frames
 // doubles a step's arithmetic, which the convolutions' parallel blocks win back on 2 cores.
 struct LearnedRewardSettings {
+  // train-reward sets the encoder's input to the dataset's frame size.
   ConvEncoderConfig encoder{.input = 64, .channels = {16, 32, 64}, .kernel = 4, .stride = 2, .pad = 1, .hidden = {}, .dim = 128};
   MpeHeadConfig heads{.hidden = {128}, .context_lag = 2};
   HashTextEncoder text{};

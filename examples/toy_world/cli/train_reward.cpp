@@ -36,6 +36,13 @@ int run(const std::vector<std::string>& argv) {
   const auto schema = schemas::paper_sim();
   const SchemaMap map(*schema);
   const DatasetReader train(data_dir, Split::train);
+  // The MPE reads frames at the dataset's size (make-dataset --size, as experiment's --frame-size): its encoder
+  // resamples any other size, so a larger render read at 64 would gain nothing.
+  if (train.width() != train.height() || train.width() < 32 || train.width() > 256)
+    throw format_error("dataset '" + data_dir.string() + "': frames are " + std::to_string(train.width()) + "x" +
+                       std::to_string(train.height()) + ", but the MPE trains at the dataset's frame size, " +
+                       "which must be square and from 32 to 256 pixels (make-dataset --size N)");
+  s.encoder.input = train.width();
   const auto motion = episode_videos(train, EpisodeKind::motion, map);
   const auto arbitrary = episode_videos(train, EpisodeKind::arbitrary, map);
   if (motion.empty()) throw format_error("dataset '" + data_dir.string() + "': no motion videos in the train split");
