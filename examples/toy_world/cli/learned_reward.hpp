@@ -41,7 +41,7 @@ using LearnedVictor = LearnedVictorWith<WellPosedProgress>;
 
 // Architecture and training defaults, sized to train on 2 cores in under 10 minutes. Channels {16, 32, 64}
 // reached 0.89 motion accuracy where {8, 16, 32} reached 0.84, and a 256-wide f with 256-wide heads 0.88;
-// drawing every negative among a motion's stage rivals (rival_negatives = 1) fell to 0.86 (notes/issue4.md).
+// drawing every negative among a motion's stage rivals (rival_negatives = 1) fell to 0.86 (issue 4's notes).
 // A motion context of 2 frames raised it to 0.97: single frames cannot tell lifting the block from placing it
 // down, or moving it from placing it, since only the direction differs. Its encoder pass over the context frames
 // doubles a step's arithmetic, which the convolutions' parallel blocks win back on 2 cores.
