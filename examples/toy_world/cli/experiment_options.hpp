@@ -82,7 +82,8 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   mpe.advance_progress = toyworld::cli::advance_progress_option(a, mpe.selection.in_order);
   mpe.lapse_progress = toyworld::cli::lapse_progress_option(a, mpe.advance_progress);
   // The videos and the environments' frames are rendered at N x N, and the MPE reads them at that size.
-  o.zoo.frame = mpe.encoder.input = a.number("--frame-size", o.zoo.frame, 32, 256);
+  o.zoo.frame = mpe.encoder.input = a.number("--frame-size", o.zoo.frame, toyworld::smallest_mpe_frame,
+                                                     toyworld::largest_mpe_frame);
   const auto seed = a.number<std::uint64_t>("--seed", 0, 0, UINT64_MAX);
   o.zoo.seed = o.zoo.mpe.train.seed = o.zoo.liv.seed = o.zoo.lorel.seed = seed;
   o.zoo.threads = o.experiment.threads;

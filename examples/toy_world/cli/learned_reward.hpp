@@ -45,6 +45,9 @@ using LearnedVictor = LearnedVictorWith<WellPosedProgress>;
 // A motion context of 2 frames raised it to 0.97: single frames cannot tell lifting the block from placing it
 // down, or moving it from placing it, since only the direction differs. Its encoder pass over the context frames
 // doubles a step's arithmetic, which the convolutions' parallel blocks win back on 2 cores.
+// The frame sizes, in pixels a side, the MPE trains at: experiment's --frame-size and train-reward's dataset.
+inline constexpr int smallest_mpe_frame = 32, largest_mpe_frame = 256;
+
 struct LearnedRewardSettings {
   // train-reward sets the encoder's input to the dataset's frame size.
   ConvEncoderConfig encoder{.input = 64, .channels = {16, 32, 64}, .kernel = 4, .stride = 2, .pad = 1, .hidden = {}, .dim = 128};

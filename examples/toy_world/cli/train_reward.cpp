@@ -38,10 +38,11 @@ int run(const std::vector<std::string>& argv) {
   const DatasetReader train(data_dir, Split::train);
   // The MPE reads frames at the dataset's size (make-dataset --size, as experiment's --frame-size): its encoder
   // resamples any other size, so a larger render read at 64 would gain nothing.
-  if (train.width() != train.height() || train.width() < 32 || train.width() > 256)
+  if (train.width() != train.height() || train.width() < smallest_mpe_frame || train.width() > largest_mpe_frame)
     throw format_error("dataset '" + data_dir.string() + "': frames are " + std::to_string(train.width()) + "x" +
                        std::to_string(train.height()) + ", but the MPE trains at the dataset's frame size, " +
-                       "which must be square and from 32 to 256 pixels (make-dataset --size N)");
+                       "which must be square and from " + std::to_string(smallest_mpe_frame) + " to " +
+                       std::to_string(largest_mpe_frame) + " pixels (make-dataset --size N)");
   s.encoder.input = train.width();
   const auto motion = episode_videos(train, EpisodeKind::motion, map);
   const auto arbitrary = episode_videos(train, EpisodeKind::arbitrary, map);
