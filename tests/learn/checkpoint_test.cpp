@@ -49,7 +49,8 @@ TEST_CASE("an MPE checkpoint rebuilds the same model, architecture included", "[
   CHECK(p1 == p2);
 }
 
-TEST_CASE("an MPE checkpoint keeps the motion context's lag; files from before it read as the single frame",
+TEST_CASE("an MPE checkpoint keeps the motion context's lag and heads; files from before them read as the single "
+          "frame and as both heads",
           "[learn][checkpoint]") {
   nn::Rng rng(2);
   Model m(PixelEncoder<float>({.input = 8, .hidden = {}, .dim = 10}, rng), 6, {.hidden = {7}, .context_lag = 3}, rng);
@@ -66,11 +67,26 @@ TEST_CASE("an MPE checkpoint keeps the motion context's lag; files from before i
   CHECK(m1 == m2);
   CHECK(p1 == p2);
 
+  Model motion_only(PixelEncoder<float>({.input = 8, .hidden = {}, .dim = 10}, rng), 6,
+                    {.hidden = {7}, .context_lag = 2, .progress_context = false}, rng);
+  const Model read = read_mpe<PixelEncoder<float>>(safetensors::from_bytes(model_bytes(motion_only), "motion"), "mpe.");
+  CHECK(read.context_lag() == 2);
+  CHECK_FALSE(read.progress_sees_context());
+  motion_only.forward(frames, context, f1, m1, p1, t1);
+  read.forward(frames, context, f2, m2, p2, t2);
+  CHECK(m1 == m2);
+  CHECK(p1 == p2);
+
   Model single = make_model(1);
   safetensors::Writer w;
   write_mpe(w, single, "mpe.");
   w.metadata("mpe.heads", R"({"hidden": [7], "activation": "relu"})");  // as written before motion contexts
   CHECK(read_mpe<PixelEncoder<float>>(safetensors::from_bytes(w.to_bytes(), "old"), "mpe.").context_lag() == 0);
+  safetensors::Writer before;  // a context on both heads, as written before progress_context
+  write_mpe(before, m, "mpe.");
+  before.metadata("mpe.heads", R"({"hidden": [7], "activation": "relu", "context_lag": 3})");
+  const auto old_context = safetensors::from_bytes(before.to_bytes(), "old");
+  CHECK(read_mpe<PixelEncoder<float>>(old_context, "mpe.").progress_sees_context());
 }
 
 TEST_CASE("bad MPE checkpoints give clear errors", "[learn][checkpoint]") {
@@ -106,6 +122,7 @@ TEST_CASE("bad MPE checkpoints give clear errors", "[learn][checkpoint]") {
                               {"mpe.heads", R"({"hidden": [0], "activation": "relu"})"},
                               {"mpe.heads", R"({"hidden": [], "activation": "relu", "context_lag": -1})"},
                               {"mpe.heads", R"({"hidden": [], "activation": "relu", "context_lag": "two"})"},
+                              {"mpe.heads", R"({"hidden": [], "activation": "relu", "progress_context": 1})"},
                               {"mpe.encoder", R"({"input": 100000, "hidden": [], "dim": 3, "activation": "relu"})"}}) {
       INFO(key << " = " << value);
       safetensors::Writer w;

@@ -2,6 +2,7 @@
 // the trainable pixel encoder, with and without a motion context) against central finite differences in double
 // precision.
 #ifdef _OPENMP
+#include <map>
 #include <omp.h>
 #endif
 
@@ -78,14 +79,17 @@ const MpeLossWeights term_weights[] = {{1, 0, 0},         {0, 1, 0},         {0,
 TEST_CASE("each MPE loss and L_total, with and without a motion context: analytic gradients of heads and pixel "
           "encoder match finite differences",
           "[learn][gradient]") {
-  for (int lag : {0, 2})
+  // (lag, whether the progress head sees the context): the single frame, both heads, the motion head alone
+  for (auto [lag, progress_context] : {std::pair{0, true}, {2, true}, {2, false}})
     for (const auto& w : term_weights) {
-      INFO("context lag " << lag << ", weights " << w.tcn << " " << w.mcn << " " << w.lfcn << " " << w.anchor << " "
-                          << w.progress_contrast);
+      INFO("context lag " << lag << (progress_context ? "" : " (motion head only)") << ", weights " << w.tcn << " "
+                          << w.mcn << " " << w.lfcn << " " << w.anchor << " " << w.progress_contrast);
       nn::Rng rng(5);
       PixelEncoder<double> enc({.input = 4, .hidden = {7}, .dim = 8, .activation = nn::Activation::tanh}, rng);
       MotionProgressModel<PixelEncoder<double>> model(
-          enc, 6, {.hidden = {9}, .activation = nn::Activation::gelu, .context_lag = lag}, rng);
+          enc, 6,
+          {.hidden = {9}, .activation = nn::Activation::gelu, .context_lag = lag, .progress_context = progress_context},
+          rng);
       check_gradients(model, NegativeL2{}, w);
       check_gradients(model, Cosine{}, w);
     }
@@ -114,6 +118,29 @@ TEST_CASE("a motion context needs one context frame per frame", "[learn][gradien
   CHECK_THROWS_AS(MotionProgressModel<PixelEncoder<double>>(PixelEncoder<double>({.input = 4, .hidden = {}, .dim = 8}, rng),
                                                             6, {.hidden = {}, .context_lag = -1}, rng),
                   shape_error);
+}
+
+TEST_CASE("with the context on the motion head only, progress reads the single frame and motion the context",
+          "[learn][gradient]") {
+  nn::Rng rng(13);
+  Fixture fx;
+  MotionProgressModel<PixelEncoder<double>> model(PixelEncoder<double>({.input = 4, .hidden = {}, .dim = 8}, rng), 6,
+                                                  {.hidden = {5}, .context_lag = 2, .progress_context = false}, rng);
+  CHECK(model.context_lag() == 2);
+  CHECK_FALSE(model.progress_sees_context());
+  const std::vector<ImageView> reversed(fx.views.rbegin(), fx.views.rend());
+  nn::Mat<double> F1, M1, P1, F2, M2, P2;
+  MotionProgressModel<PixelEncoder<double>>::tape_type t1, t2;
+  model.forward(fx.views, fx.context, F1, M1, P1, t1);
+  model.forward(fx.views, reversed, F2, M2, P2, t2);
+  CHECK(P1 == P2);                                // the context frames do not reach the progress head
+  CHECK((M1 - M2).cwiseAbs().maxCoeff() > 1e-6);  // but they do reach the motion head
+  nn::Parameters<double> params;
+  model.collect(params);
+  std::map<std::string, std::vector<std::int64_t>> shapes;
+  for (const auto& p : params) shapes[p.name] = p.shape;
+  CHECK(shapes.at("progress_head.0.weight") == std::vector<std::int64_t>{5, 8});  // f alone
+  CHECK(shapes.at("motion_head.0.weight") == std::vector<std::int64_t>{5, 16});   // [f, f - fc]
 }
 
 TEST_CASE("the convolutional encoder's im2col/col2im backward matches finite differences", "[learn][gradient]") {

@@ -206,6 +206,10 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
     INFO(bad);
     CHECK(run_command(stage + "--in-order-motions --advance-progress 0.8 --lapse-progress " + bad) == 2);
   }
+  // --motion-context-only: only with a motion context, which `victor` lacks by default.
+  CHECK(run_command(stage + "--motion-context-only") == 2);
+  CHECK(run_command(stage + "--context-lag 0 --motion-context-only") == 2);
+  CHECK(run_command(stage + "--context-lag -1") == 2);
 }
 
 // experiment and demo parse the shared options from one list (shared_options), which the usage documents whole.
@@ -230,7 +234,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                           "--ppo-lr", "1e-4", "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005",
                           "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32",
                           "--escape-episodes", "3", "--advance-progress", "0.75", "--lapse-progress", "0.4",
-                          "--frame-size", "96"},
+                          "--frame-size", "96", "--context-lag", "2", "--motion-context-only"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);
   CHECK(o.experiment.ppo.lr == 1e-4);
@@ -251,6 +255,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.mpe.lapse_progress == 0.4f);
   CHECK(o.zoo.frame == 96);  // the videos, the environments' frames and the MPE's input alike
   CHECK(o.zoo.mpe.encoder.input == 96);
+  CHECK(o.zoo.mpe.heads.context_lag == 2);
+  CHECK(!o.zoo.mpe.heads.progress_context);  // the motion head alone reads the context
   const rl::ExperimentOptions some = rl::experiment_options(rl::shared_options(
       {"--calibrated-progress", "1", "--calibrated-motions", "lift the grasped blue block, reach the blue block"}, {}));
   const auto schema = victor::schemas::paper_sim();
@@ -266,6 +272,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.mpe.lapse_progress == 0);
   CHECK(paper.zoo.frame == 64);
   CHECK(paper.zoo.mpe.encoder.input == 64);
+  CHECK(paper.zoo.mpe.heads.context_lag == 0);  // the paper's single-frame heads
   CHECK(paper.experiment.ppo.lr == 3e-3);                       // Table 12's learning rate
   CHECK(paper.experiment.ppo.epochs == rl::PpoConfig{}.epochs);  // and PpoConfig's own defaults
   CHECK(paper.experiment.ppo.entropy == 0.03);                  // but for a larger entropy bonus

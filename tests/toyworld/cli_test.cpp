@@ -169,6 +169,18 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   std::ifstream single_in(single_report);
   CHECK(nlohmann::json::parse(single_in)["context_lag"] == 0);
   CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --context-lag -1") == 2);
+  // The context on the motion head alone: the progress head keeps the single frame; it needs a lag.
+  const fs::path motion_only = scratch("learn-motion-only.safetensors"), motion_report = scratch("learn-motion.json");
+  REQUIRE(run("train-reward --data " + data.string() + " --out " + motion_only.string() +
+              " --steps 3 --state-steps 3 --motion-context-only") == 0);
+  REQUIRE(run(eval + motion_only.string(), motion_report.string()) == 0);
+  std::ifstream motion_in(motion_report);
+  const auto motion_json = nlohmann::json::parse(motion_in);
+  CHECK(int(motion_json["context_lag"]) > 0);
+  CHECK(motion_json["progress_context"] == false);
+  CHECK(j["progress_context"] == true);  // the toy world's default: both heads see it
+  CHECK(run("train-reward --data " + data.string() + " --out " + single.string() +
+            " --context-lag 0 --motion-context-only") == 2);
   CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --anchor -1") == 2);
   CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --anchor heavy") == 2);
   CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --progress-contrast -2") == 2);

@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include "victor/motion/mpe_model.hpp"
+
 namespace victor::toyworld::cli {
 
 // A command line that does not fit the command's usage (exit code 2).
@@ -99,6 +101,15 @@ inline float lapse_progress_option(const Args& a, float advance) {
   if (!(lapse > 0 && lapse < advance))
     throw usage_error("--lapse-progress expects L in (0, " + std::to_string(advance) + "), got " + *given);
   return lapse;
+}
+
+// --context-lag K and --motion-context-only, for the MPE's heads; `heads` holds the command's defaults. The switch
+// keeps the progress head on the single frame (MpeHeadConfig::progress_context), so it needs a lag.
+inline void motion_context_options(const Args& a, MpeHeadConfig& heads) {
+  heads.context_lag = a.number<int>("--context-lag", heads.context_lag, 0, 1000);
+  heads.progress_context = !a.flag("--motion-context-only");
+  if (!heads.progress_context && heads.context_lag == 0)
+    throw usage_error("--motion-context-only needs a motion context: --context-lag K with K > 0");
 }
 
 }  // namespace victor::toyworld::cli

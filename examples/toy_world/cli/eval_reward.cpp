@@ -247,6 +247,7 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
       {"misordered_videos", misordered},
       {"state_hold_margins", learned.hold_margins},
       {"context_lag", learned.mpe.context_lag()},
+      {"progress_context", learned.mpe.progress_sees_context()},
       {"stickiness", learned.selection.stickiness},
       {"in_order", learned.selection.in_order},
       {"advance_progress", learned.advance_progress},

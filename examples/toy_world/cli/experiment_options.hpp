@@ -22,20 +22,22 @@ struct ExperimentOptions {
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
 // options joined with these (shared_options), so that none can be missing from one command's list. The number of
 // task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
-inline constexpr std::array<std::string_view, 24> shared_option_names = {
+inline constexpr std::array<std::string_view, 25> shared_option_names = {
     "--steps-scale",       "--threads",           "--envs",               "--eval-episodes", "--escape-episodes",
     "--ppo-lr",            "--ppo-entropy",       "--ppo-entropy-final",  "--ppo-epochs",    "--ppo-rollout",
     "--ppo-minibatch",     "--per-motion",        "--handover-starts",    "--decoys",        "--reward-steps",
     "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
-    "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--seed"};
-inline constexpr std::array<std::string_view, 2> shared_switch_names = {"--mpe-ensemble", "--in-order-motions"};
+    "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--context-lag", "--seed"};
+inline constexpr std::array<std::string_view, 3> shared_switch_names = {"--mpe-ensemble", "--in-order-motions",
+                                                                        "--motion-context-only"};
 inline constexpr std::string_view shared_options_usage =
     "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] [--ppo-lr X] "
     "[--ppo-entropy X [--ppo-entropy-final X]] [--ppo-epochs N] [--ppo-rollout N] [--ppo-minibatch N] "
     "[--per-motion N] [--handover-starts Q] [--decoys N] [--reward-steps N] "
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
     "[--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] "
-    "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--frame-size N] [--seed S]";
+    "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--frame-size N] "
+    "[--context-lag K [--motion-context-only]] [--seed S]";
 
 // Parses a command line of the command's `own` options and the shared ones.
 inline toyworld::cli::Args shared_options(const std::vector<std::string>& argv, std::vector<std::string_view> own) {
@@ -81,6 +83,7 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   mpe.selection.in_order = a.flag("--in-order-motions");
   mpe.advance_progress = toyworld::cli::advance_progress_option(a, mpe.selection.in_order);
   mpe.lapse_progress = toyworld::cli::lapse_progress_option(a, mpe.advance_progress);
+  toyworld::cli::motion_context_options(a, mpe.heads);  // default: the single frame (single_frame_heads)
   // The videos and the environments' frames are rendered at N x N, and the MPE reads them at that size.
   o.zoo.frame = mpe.encoder.input = a.number("--frame-size", o.zoo.frame, toyworld::smallest_mpe_frame,
                                                      toyworld::largest_mpe_frame);

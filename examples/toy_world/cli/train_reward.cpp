@@ -15,14 +15,14 @@ namespace {
 int run(const std::vector<std::string>& argv) {
   const cli::Args args(argv, {"--data", "--out", "--steps", "--state-steps", "--seed", "--resume", "--lr", "--context-lag",
                         "--anchor", "--progress-contrast"},
-                       {"--no-tcn", "--no-mcn", "--no-lfcn", "--anchor-to-go"});
+                       {"--no-tcn", "--no-mcn", "--no-lfcn", "--anchor-to-go", "--motion-context-only"});
   const std::filesystem::path data_dir = args.required("--data"), out = args.required("--out");
   LearnedRewardSettings s;
   s.mpe.steps = args.number<long>("--steps", s.mpe.steps, 1, 10'000'000);
   s.state_train.steps = args.number<long>("--state-steps", s.state_train.steps, 0, 10'000'000);
   s.mpe.seed = s.state_train.seed = args.number<std::uint64_t>("--seed", 0, 0, ~std::uint64_t(0));
   s.mpe.adam.lr = args.number<double>("--lr", s.mpe.adam.lr, 1e-7, 1.0);
-  s.heads.context_lag = args.number<int>("--context-lag", s.heads.context_lag, 0, 1000);
+  cli::motion_context_options(args, s.heads);
   if (args.flag("--no-tcn")) s.mpe.weights.tcn = 0;
   if (args.flag("--no-mcn")) s.mpe.weights.mcn = 0;
   if (args.flag("--no-lfcn")) s.mpe.weights.lfcn = 0;
@@ -89,5 +89,7 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(train_reward, {"train-reward", "train the MPE and the object-state classifier on motion videos",
                                        "--data DIR --out MODEL.safetensors [--steps N] [--state-steps N] [--seed S] "
-                                       "[--lr LR] [--context-lag K] [--anchor W] [--anchor-to-go] [--progress-contrast W] [--resume MODEL.safetensors] [--no-tcn] [--no-mcn] [--no-lfcn]",
+                                       "[--lr LR] [--context-lag K [--motion-context-only]] [--anchor W] "
+                                       "[--anchor-to-go] [--progress-contrast W] [--resume MODEL.safetensors] "
+                                       "[--no-tcn] [--no-mcn] [--no-lfcn]",
                                        victor::toyworld::run});

@@ -36,7 +36,10 @@ inline nlohmann::json to_json(const ConvEncoderConfig& c) {
           {"hidden", c.hidden}, {"dim", c.dim}};
 }
 inline nlohmann::json to_json(const MpeHeadConfig& c) {
-  return {{"hidden", c.hidden}, {"activation", activation_name(c.activation)}, {"context_lag", c.context_lag}};
+  return {{"hidden", c.hidden},
+          {"activation", activation_name(c.activation)},
+          {"context_lag", c.context_lag},
+          {"progress_context", c.progress_context}};
 }
 inline nlohmann::json to_json(const StateClassifierConfig& c) {
   return {{"crop", c.crop}, {"margin", c.margin}, {"encoder_hidden", c.encoder_hidden}, {"features", c.features},
@@ -128,6 +131,7 @@ inline MpeHeadConfig head_config(const safetensors::File& f, const std::string& 
     c.context_lag = j.value("context_lag", 0);  // absent before motion contexts: the paper's single frame
     if (c.context_lag < 0 || c.context_lag > 1000)
       throw format_error("context lag " + std::to_string(c.context_lag) + " is outside [0, 1000]");
+    c.progress_context = j.value("progress_context", true);  // absent before it: both heads saw the context
   });
 }
 inline StateClassifierConfig state_classifier_config(const safetensors::File& f, const std::string& key) {

@@ -1,6 +1,7 @@
 // The Motion Progress Evaluator's network (§4.3 "Architecture"): an image encoder gives the base
 // embedding f, a motion head maps f to m and a progress head maps f to p, both compared with text embeddings.
-// Optionally the heads also see how f changed over the last few frames (MpeHeadConfig::context_lag).
+// Optionally the heads, or the motion head alone, also see how f changed over the last few frames
+// (MpeHeadConfig::context_lag, progress_context).
 #pragma once
 
 #include <span>
@@ -22,6 +23,9 @@ struct MpeHeadConfig {
   // [f_t, f_t - f_{t-k}], so the direction of a movement tells apart motions whose single frames look alike
   // (lifting the block off the table and placing it down there). 0 is the paper's single frame.
   int context_lag = 0;
+  // With a context lag: whether the progress head sees [f_t, f_t - f_{t-k}] too. false: it reads f_t alone, as the
+  // paper's does, and only the motion head, whose confusions the direction resolves, sees the context.
+  bool progress_context = true;
 };
 
 // The motion context of frame t of a video: the frame `lag` steps earlier, the video's first where there is none.
@@ -76,8 +80,10 @@ class MotionProgressModel {
   // text_dim: width of the language embeddings l^mo that m and p are compared with.
   MotionProgressModel(E encoder, std::size_t text_dim, MpeHeadConfig heads, nn::Rng& rng)
       : encoder_(std::move(encoder)), heads_(std::move(heads)) {
-    motion_head_ = nn::Mlp<T>(widths(text_dim), heads_.activation, rng);
-    progress_head_ = nn::Mlp<T>(widths(text_dim), heads_.activation, rng);
+    if (heads_.context_lag < 0)
+      throw shape_error("MotionProgressModel: context lag " + std::to_string(heads_.context_lag) + ", expected >= 0");
+    motion_head_ = nn::Mlp<T>(widths(text_dim, context_lag() > 0), heads_.activation, rng);
+    progress_head_ = nn::Mlp<T>(widths(text_dim, progress_sees_context()), heads_.activation, rng);
   }
 
   const E& encoder() const { return encoder_; }
@@ -87,6 +93,7 @@ class MotionProgressModel {
   std::size_t base_dim() const { return encoder_.dim(); }
 
   std::size_t context_lag() const { return std::size_t(heads_.context_lag); }
+  bool progress_sees_context() const { return context_lag() && heads_.progress_context; }
 
   // f, m, p for a batch of frames, recording the tape for backward. With a context lag, `context` holds for
   // every frame its context frame (context_index); without one it is empty.
@@ -135,19 +142,20 @@ class MotionProgressModel {
       tape.input.leftCols(f.cols()) = f;
       tape.input.rightCols(f.cols()) = f - fc;
     }
-    const nn::Mat<T>& x = context_lag() ? tape.input : f;
-    motion_head_.forward(x, m, tape.motion);
-    progress_head_.forward(x, p, tape.progress);
+    motion_head_.forward(context_lag() ? tape.input : f, m, tape.motion);
+    progress_head_.forward(progress_sees_context() ? tape.input : f, p, tape.progress);
   }
 
   // Accumulates every parameter gradient from dL/df (the direct part, e.g. L_tcn), dL/dm and dL/dp.
   // `df` is overwritten with the total gradient at f.
   void backward(const nn::Mat<T>& f, tape_type& tape, nn::Mat<T>& df, const nn::Mat<T>& dm, const nn::Mat<T>& dp) {
-    const nn::Mat<T>& x = context_lag() ? tape.input : f;
-    nn::Mat<T> dx, through;
-    motion_head_.backward(x, tape.motion, dm, &dx);
-    progress_head_.backward(x, tape.progress, dp, &through);
-    dx += through;
+    nn::Mat<T> dx, through;  // the gradients at the motion head's input and at the progress head's
+    motion_head_.backward(context_lag() ? tape.input : f, tape.motion, dm, &dx);
+    progress_head_.backward(progress_sees_context() ? tape.input : f, tape.progress, dp, &through);
+    if (progress_sees_context() || !context_lag())
+      dx += through;
+    else
+      df += through;
     if (!context_lag()) {
       df += dx;
       if constexpr (trains_encoder) encoder_.backward(tape.encoder, df);
@@ -171,10 +179,9 @@ class MotionProgressModel {
   }
 
  private:
-  std::vector<int> widths(std::size_t text_dim) const {
-    if (heads_.context_lag < 0)
-      throw shape_error("MotionProgressModel: context lag " + std::to_string(heads_.context_lag) + ", expected >= 0");
-    std::vector<int> w{int(encoder_.dim()) * (heads_.context_lag ? 2 : 1)};
+  // A head's layer widths; one that sees the context reads [f, f - fc].
+  std::vector<int> widths(std::size_t text_dim, bool sees_context) const {
+    std::vector<int> w{int(encoder_.dim()) * (sees_context ? 2 : 1)};
     w.insert(w.end(), heads_.hidden.begin(), heads_.hidden.end());
     w.push_back(int(text_dim));
     return w;
