@@ -36,7 +36,9 @@ using VictorEvaluator = tw::LearnedEvaluatorWith<Progress>;
 
 // The heads of train-reward without their motion context: the paper's single frame. PPO learned far worse from
 // the motion-context MPE although it recognises motions better (sum of mean success over the 11 tasks 0.57
-// against 2.97; issue 5's notes), so `victor` keeps the single frame.
+// against 2.97; issue 5's notes), so `victor` keeps the single frame. With the context on the motion head alone
+// (--context-lag 2 --motion-context-only) the sum was 1.93 against 4.64 (3 PPO seeds, video set 0): a policy's
+// own movement steers the reading, so reaching down to the blue block read as placing it.
 inline MpeHeadConfig single_frame_heads() {
   MpeHeadConfig h = tw::LearnedRewardSettings{}.heads;
   h.context_lag = 0;
