@@ -2,11 +2,11 @@
 // the trainable pixel encoder, with and without a motion context) against central finite differences in double
 // precision.
 #ifdef _OPENMP
-#include <map>
 #include <omp.h>
 #endif
 
 #include <cmath>
+#include <map>
 
 #include <catch2/catch.hpp>
 
