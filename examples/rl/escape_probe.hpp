@@ -2,7 +2,8 @@
 // the learned and the oracle potential agree (issue 5's notes), so the level of the learned potential is right at
 // those states and its slope towards the goal is in question. From the last world of failed evaluation episodes
 // the task's experts carry on to the goal; along their steps, motion by motion, the reward's potential should rise
-// as victor-oracle's does. Where it falls instead, the policy met a wall it had to cross against its reward.
+// as victor-oracle's does. Where it falls instead, the policy met a wall it had to cross against its reward. The
+// same measure along the experts' way from the task's start (probe_experts) needs no policy at all.
 #pragma once
 
 #include <algorithm>
@@ -98,18 +99,17 @@ inline std::optional<tw::Motion> most_walled(const EscapeProbe& p) {
   return at;
 }
 
-// Probes `episodes` (the worlds of failed evaluation episodes of `task`, each from its start): each is replayed with
-// its experts' continuation (expert_continuation, seeded from `seed`) appended, by `reward` and by `oracle`, and
-// every continuation step adds the change of both potentials to the motion the expert performs.
-inline EscapeProbe probe_escape(int task, std::span<const std::vector<tw::World>> episodes, RewardFunction& reward,
-                                RewardFunction& oracle, int frame_size, std::uint64_t seed) {
+namespace detail {
+
+// probe_escape and probe_experts: each of `episodes` (at least two worlds each, so that its last world's potential
+// is a step's) is replayed with its experts' continuation from its last world appended.
+inline EscapeProbe probe_continuations(int task, std::span<const std::vector<tw::World>> episodes,
+                                       RewardFunction& reward, RewardFunction& oracle, int frame_size,
+                                       std::uint64_t seed) {
   EscapeProbe probe;
   std::vector<std::vector<tw::World>> videos;
   std::vector<std::vector<int>> labels;  // the continuation's motion of each appended world
   for (std::size_t e = 0; e < episodes.size(); ++e) {
-    if (episodes[e].size() < 2)
-      throw shape_error("probe_escape: episode " + std::to_string(e) + " has " + std::to_string(episodes[e].size()) +
-                        " worlds; an episode has its start and at least one step");
     const tw::World& last = episodes[e].back();
     const auto at = tw::task_motion_at(task, last);
     if (!at) continue;  // it succeeded after all
@@ -157,6 +157,36 @@ inline EscapeProbe probe_escape(int task, std::span<const std::vector<tw::World>
     }
   }
   return probe;
+}
+
+}  // namespace detail
+
+// Probes `episodes` (the worlds of failed evaluation episodes of `task`, each from its start): each is replayed with
+// its experts' continuation (expert_continuation, seeded from `seed`) appended, by `reward` and by `oracle`, and
+// every continuation step adds the change of both potentials to the motion the expert performs.
+inline EscapeProbe probe_escape(int task, std::span<const std::vector<tw::World>> episodes, RewardFunction& reward,
+                                RewardFunction& oracle, int frame_size, std::uint64_t seed) {
+  for (std::size_t e = 0; e < episodes.size(); ++e)
+    if (episodes[e].size() < 2)
+      throw shape_error("probe_escape: episode " + std::to_string(e) + " has " + std::to_string(episodes[e].size()) +
+                        " worlds; an episode has its start and at least one step");
+  return detail::probe_continuations(task, episodes, reward, oracle, frame_size, seed);
+}
+
+// The same probe along `demonstrations` expert videos of the whole task, each from a start of the task's own
+// (TaskEnv's reset, seeded from `seed`): no policy is needed, so it measures the reward alone. A reward that falls
+// along the experts' way from the start sets walls in any policy's way; the oracle's never falls there.
+inline EscapeProbe probe_experts(int task, int demonstrations, RewardFunction& reward, RewardFunction& oracle,
+                                 int frame_size, std::uint64_t seed) {
+  if (demonstrations < 0)
+    throw shape_error("probe_experts: " + std::to_string(demonstrations) + " demonstrations, expected 0 or more");
+  std::vector<std::vector<tw::World>> starts;
+  for (int k = 0; k < demonstrations; ++k) {
+    tw::World w;
+    w.reset(tw::task(task).initial, tw::Rng::derive(seed, std::uint64_t(k)));
+    starts.push_back({w, w});  // the start is the episode's first observation and, scored again, its first step's
+  }
+  return detail::probe_continuations(task, starts, reward, oracle, frame_size, tw::Rng::derive(seed, 0xE4));
 }
 
 }  // namespace victor::rl

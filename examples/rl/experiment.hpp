@@ -45,6 +45,8 @@ struct ExperimentSettings {
   int threads = 2;
   // Failed evaluation episodes of each run whose last worlds are probed (escape_probe.hpp); 0: none.
   int escape_episodes = 16;
+  // Expert demonstrations of each task along which each reward is probed (probe_experts); 0: none.
+  int expert_demonstrations = 16;
 };
 
 struct RunResult {
@@ -157,6 +159,30 @@ inline std::vector<RunResult> run_experiment(const std::vector<int>& tasks, cons
           std::fflush(log);
   });
   return results;
+}
+
+// probe_experts of `reward` along ExperimentSettings::expert_demonstrations of `task`, the same demonstrations for
+// every reward. One probe per reward model: it involves no policy, so no PPO seed.
+inline EscapeProbe probe_on_experts(int task, const std::string& reward, const RewardZoo& zoo,
+                                    const ExperimentSettings& s) {
+  return probe_experts(task, s.expert_demonstrations, *zoo.make(reward, task), *zoo.make("victor-oracle", task),
+                       zoo.frame_size(), 0xD3E0 + std::uint64_t(task));
+}
+
+// probe_on_experts of every task with every reward, on `threads` threads.
+inline std::map<int, std::map<std::string, EscapeProbe>> probe_rewards_on_experts(
+    const std::vector<int>& tasks, const std::vector<std::string>& rewards, const RewardZoo& zoo,
+    const ExperimentSettings& s) {
+  std::vector<std::pair<int, std::string>> jobs;
+  for (int t : tasks)
+    for (const auto& r : rewards) jobs.emplace_back(t, r);
+  std::vector<EscapeProbe> probes(jobs.size());
+  RewardZoo::run_parallel(jobs.size(), s.threads, [&](std::size_t i) {
+    probes[i] = probe_on_experts(jobs[i].first, jobs[i].second, zoo, s);
+  });
+  std::map<int, std::map<std::string, EscapeProbe>> out;
+  for (std::size_t i = 0; i < jobs.size(); ++i) out[jobs[i].first][jobs[i].second] = probes[i];
+  return out;
 }
 
 // results[task][reward]: one outcome of the runs (their success rate unless told) over seeds.

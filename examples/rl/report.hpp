@@ -23,10 +23,11 @@ namespace victor::rl {
 using Results = std::map<int, std::map<std::string, Summary>>;
 
 // Per task and reward: over seeds, the success rate (the paper's tables), where the evaluation episodes end
-// (RunResult::end_potential and end_oracle_potential) and the sum of the runs' escape probes.
+// (RunResult::end_potential and end_oracle_potential) and the sum of the runs' escape probes; and, when probed, the
+// reward along expert demonstrations (probe_rewards_on_experts).
 struct Outcomes {
   Results success, end_potential, end_oracle_potential;
-  std::map<int, std::map<std::string, EscapeProbe>> escape;
+  std::map<int, std::map<std::string, EscapeProbe>> escape, experts;
 };
 
 inline Outcomes outcomes(const std::vector<RunResult>& runs) {
@@ -55,8 +56,9 @@ inline nlohmann::ordered_json escape_json(const EscapeProbe& p) {
 }
 
 // {task: {reward: {"mean", "std", "per_seed", "seeds"}}} of the success rates ("seeds": the PPO seed of each of
-// "per_seed"), each reward's entry also holding the same four of "end_potential" and "end_oracle_potential", and
-// its "escape" probe (escape_json).
+// "per_seed"), each reward's entry also holding the same four of "end_potential" and "end_oracle_potential", its
+// "escape" probe (escape_json) and, when probed, its "experts" probe (escape_json: "stopped" counts the
+// demonstrations and "stops" the motion each starts in).
 inline void write_results_json(const std::filesystem::path& path, const Outcomes& o) {
   auto summary = [](const Summary& s) {
     return nlohmann::ordered_json{{"mean", s.mean}, {"std", s.std}, {"per_seed", s.per_seed}, {"seeds", s.seeds}};
@@ -69,6 +71,8 @@ inline void write_results_json(const std::filesystem::path& path, const Outcomes
       t[name]["end_potential"] = summary(o.end_potential.at(task).at(name));
       t[name]["end_oracle_potential"] = summary(o.end_oracle_potential.at(task).at(name));
       t[name]["escape"] = escape_json(o.escape.at(task).at(name));
+      if (const auto e = o.experts.find(task); e != o.experts.end() && e->second.count(name))
+        t[name]["experts"] = escape_json(e->second.at(name));
     }
   }
   std::ofstream out(path);
@@ -158,9 +162,10 @@ inline bool escape_table(std::string& md, const Outcomes& o, const std::string& 
 }  // namespace detail
 
 // Tables 1 (one stage, more motions), 2 (more stages), 3 (ablation), every task × reward run, where the
-// evaluation episodes of every run end, and the escape probes of up to `escape_episodes` failed episodes per run.
+// evaluation episodes of every run end, the walls along `expert_demonstrations` per task (when Outcomes::experts
+// holds them), and the escape probes of up to `escape_episodes` failed episodes per run.
 inline void write_tables_markdown(const std::filesystem::path& path, const Outcomes& o, const std::string& command,
-                                  int escape_episodes) {
+                                  int escape_episodes, int expert_demonstrations) {
   const Results& r = o.success;
   std::string md = "# Success rates (mean ± std over seeds)\n\nProduced by: `" + command + "`\n\n";
   const std::vector<std::pair<std::string, std::string>> t1 = {
@@ -196,6 +201,24 @@ inline void write_tables_markdown(const std::filesystem::path& path, const Outco
   md += "The potential of the episodes' last observation (0 at the start of the task, 1 when done; mean over episodes, "
         "then over seeds), read by the reward itself and by victor-oracle. The first well above the second: the policy "
         "settles where the reward overrates the state.\n\n";
+  if (expert_demonstrations > 0 && !o.experts.empty()) {
+    detail::table(md, r, "Along " + std::to_string(expert_demonstrations) +
+                      " expert demonstrations per task: walls (mean depth)", all, every,
+                  {"Task", "#stages", "#motions"}, [&](int t, const std::string& reward) {
+                    const auto e = o.experts.find(t);
+                    if (e == o.experts.end() || !e->second.count(reward)) return std::string("–");
+                    const EscapeProbe& p = e->second.at(reward);
+                    const int walls = wall_count(p);
+                    double depth = 0;
+                    for (const auto& m : p.motions) depth += m.wall_height;
+                    char buf[48];
+                    std::snprintf(buf, sizeof buf, "%d (%.2f)", walls, walls ? depth / walls : 0.0);
+                    return std::string(buf);
+                  });
+    md += "The experts do each task from a start of its own (the same starts for every reward, probe_experts). A wall "
+          "is a demonstration along which the reward's potential falls below its best so far by more than the "
+          "escape probe's bound: a fall in the way of any policy that does the task as the experts do.\n\n";
+  }
   bool probed = false;
   for (const auto& n : reward_names()) probed = detail::escape_table(md, o, n) || probed;
   char wall[16];

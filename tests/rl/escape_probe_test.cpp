@@ -1,9 +1,11 @@
 // Tests for the escape probe (escape_probe.hpp): TaskEnv keeps each environment's last episode and a replay of it
 // gives the potentials the environment gave; the experts carry on to the goal from any motion's start, and not
 // from where no script starts; the probe's rises are the oracle's own when the oracle is the reward, and the
-// success alone under the sparse reward, and a wall is found where the reward falls.
+// success alone under the sparse reward, and a wall is found where the reward falls; the same along expert
+// demonstrations from the task's start (probe_experts).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <numeric>
 #include <vector>
 
@@ -32,7 +34,7 @@ std::vector<std::size_t> motion_starts(int task, std::uint64_t seed) {
 }
 
 // phi = 0.5 up to world `stop` of the episode, 0.2 at the next and 0.6 after: a wall of 0.3 at the first step on.
-// Every step reads motion `read`.
+// Every step reads motion `read`. Every environment of a batch alike, the episodes started together.
 struct WallReward final : rl::RewardFunction {
   WallReward(std::size_t stop, std::optional<victor::MotionId> read = std::nullopt) : stop(stop), read(read) {}
   bool needs_frames() const override { return false; }
@@ -40,8 +42,8 @@ struct WallReward final : rl::RewardFunction {
   void reset(std::size_t, const victor::Observation&) override { t = 0; }
   void step(std::span<const victor::Observation>, std::span<float> reward, std::span<float> potential) override {
     ++t;
-    reward[0] = 0;
-    potential[0] = t <= stop ? 0.5f : t == stop + 1 ? 0.2f : 0.6f;
+    std::fill(reward.begin(), reward.end(), 0.f);
+    std::fill(potential.begin(), potential.end(), t <= stop ? 0.5f : t == stop + 1 ? 0.2f : 0.6f);
   }
   std::optional<victor::MotionId> motion_read(std::size_t) const override { return read; }
   std::size_t stop, t = 0;
@@ -219,4 +221,55 @@ TEST_CASE("the probe's rises are the oracle's own under the oracle, and the succ
   episodes.push_back({episodes.front().front()});
   CHECK_THROWS_WITH(rl::probe_escape(task, episodes, *oracle, *oracle, 32, 1),
                     Catch::Contains("episode " + std::to_string(episodes.size() - 1) + " has 1 worlds"));
+}
+
+TEST_CASE("probe_experts measures the reward along whole expert demonstrations from the task's starts", "[escape]") {
+  const rl::RewardZoo zoo(rl::ZooSettings{}, {"victor-oracle"}, nullptr);
+  const int task = tw::task_index("open the drawer then open the light");
+  const auto oracle = zoo.make("victor-oracle", task);
+  constexpr int n = 5;
+
+  // Under the oracle: every demonstration starts in the task's first motion and reaches the goal, the potential
+  // never falls, and the rises add up to the way from the start's potential (at least 0) to the goal's 1.
+  const rl::EscapeProbe same = rl::probe_experts(task, n, *zoo.make("victor-oracle", task), *oracle, 32, 3);
+  CHECK(same.stopped == n);
+  CHECK(same.continued == n);
+  CHECK(same.stops[int(tw::task(task).stages.front().motions.front())] == n);
+  CHECK(rl::wall_count(same) == 0);
+  double rise = 0;
+  long steps = 0;
+  for (const auto& m : same.motions) {
+    CHECK(m.reward == m.oracle);
+    rise += m.oracle, steps += m.steps;
+  }
+  CHECK(rise > 0.9 * n);  // the oracle starts near 0
+  CHECK(rise <= n + 1e-6);
+  // Every motion of the task is stepped through, along each demonstration.
+  for (const auto& stage : tw::task(task).stages)
+    for (const tw::Motion m : stage.motions) CHECK(same.motions[std::size_t(m)].steps >= n);
+  CHECK(steps == same.motions[int(tw::Motion::reach_closed_drawer_holder)].steps +
+                     same.motions[int(tw::Motion::pull_drawer)].steps +
+                     same.motions[int(tw::Motion::push_button)].steps);
+
+  // The same seed, the same demonstrations; another seed, other starts.
+  const rl::EscapeProbe again = rl::probe_experts(task, n, *oracle, *oracle, 32, 3);
+  const rl::EscapeProbe other = rl::probe_experts(task, n, *oracle, *oracle, 32, 4);
+  CHECK(again.motions[int(tw::Motion::pull_drawer)].steps == same.motions[int(tw::Motion::pull_drawer)].steps);
+  CHECK(again.motions[int(tw::Motion::pull_drawer)].oracle == same.motions[int(tw::Motion::pull_drawer)].oracle);
+  CHECK(other.motions[int(tw::Motion::reach_closed_drawer_holder)].oracle !=
+        same.motions[int(tw::Motion::reach_closed_drawer_holder)].oracle);
+
+  // A reward that falls by 0.3 at the experts' first step sets one wall in each demonstration's way, at the task's
+  // first motion.
+  WallReward walled(1);
+  const rl::EscapeProbe w = rl::probe_experts(task, n, walled, *oracle, 32, 3);
+  CHECK(rl::wall_count(w) == n);
+  CHECK(rl::most_walled(w) == tw::task(task).stages.front().motions.front());
+  double height = 0;
+  for (const auto& m : w.motions) height += m.wall_height;
+  CHECK(height == Approx(0.3 * n).margin(1e-5));
+
+  CHECK(rl::probe_experts(task, 0, *oracle, *oracle, 32, 3).stopped == 0);
+  CHECK_THROWS_WITH(rl::probe_experts(task, -1, *oracle, *oracle, 32, 3),
+                    Catch::Contains("-1 demonstrations, expected 0 or more"));
 }

@@ -116,6 +116,18 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
       }
       CHECK(stops == stopped);
       CHECK(walls <= continued);
+      // Along 16 expert demonstrations from the task's starts (probe_experts), which the experts all finish.
+      const auto& experts = s["experts"];
+      CHECK(int(experts["stopped"]) == 16);
+      CHECK(int(experts["continued"]) == 16);
+      int expert_walls = 0;
+      for (const auto& [motion, m] : experts["motions"].items()) {
+        CHECK(tw::find_motion(motion));
+        expert_walls += int(m["walls"]);
+        if (reward == "victor-oracle") CHECK(double(m["reward_rise"]) == double(m["oracle_rise"]));
+      }
+      CHECK(expert_walls <= 16);
+      if (reward == "victor-oracle" || reward == "sparse") CHECK(expert_walls == 0);  // neither ever falls there
     }
   }
   std::ifstream tables(out / "tables.md");
@@ -125,6 +137,8 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   CHECK(md.find("| **VICtoR** |") != std::string::npos);
   CHECK(md.find("| VICtoR, oracle MPE (ceiling) |") != std::string::npos);
   CHECK(md.find("### Where the evaluation episodes end: potential by the reward / by the oracle") != std::string::npos);
+  CHECK(md.find("### Along 16 expert demonstrations per task: walls (mean depth)") != std::string::npos);
+  CHECK(md.find("| victor-oracle | 0 (0.00) | 0 (0.00) |") != std::string::npos);
   if (int(j["open the box"]["sparse"]["escape"]["stopped"]) > 0)
     CHECK(md.find("### Where `sparse`'s failed episodes stop, and whether it leads on") != std::string::npos);
 
@@ -144,7 +158,8 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   const fs::path more = fs::temp_directory_path() / "victor_rl_experiment_test_more";
   fs::remove_all(more);
   REQUIRE(run_command("experiment --tasks " + tasks +
-                      " --rewards victor-oracle --seeds 1 --first-seed 1 --escape-episodes 1 --steps-scale 0.01 "
+                      " --rewards victor-oracle --seeds 1 --first-seed 1 --escape-episodes 1 --expert-demonstrations 0"
+                      " --steps-scale 0.01 "
                       "--envs 4 --eval-episodes 4 --per-motion 4 --per-task 3 --reward-steps 5 --out " +
                       more.string()) == 0);
   std::ifstream more_in(more / "results.json");
@@ -157,11 +172,13 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
     CHECK(double(one["end_oracle_potential"]["per_seed"][0]) ==
           double(j[task]["victor-oracle"]["end_oracle_potential"]["per_seed"][1]));
     CHECK(int(one["escape"]["stopped"]) <= 1);
+    CHECK_FALSE(one.contains("experts"));  // --expert-demonstrations 0: not probed
   }
   std::ifstream more_tables(more / "tables.md");
   const std::string more_md((std::istreambuf_iterator<char>(more_tables)), std::istreambuf_iterator<char>());
   if (int(k["open the box"]["victor-oracle"]["escape"]["stopped"]) > 0)
     CHECK(more_md.find("From the last world of up to 1 failed evaluation episodes per run") != std::string::npos);
+  CHECK(more_md.find("expert demonstrations per task") == std::string::npos);
   fs::remove_all(more);
   fs::remove_all(out);
 }
@@ -171,6 +188,7 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
   CHECK(run_command("experiment --tasks all --rewards sparse --seeds 0 --out /tmp/x") == 2);
   CHECK(run_command("experiment --tasks all --rewards sparse --seeds 1 --first-seed -1 --out /tmp/x") == 2);
   CHECK(run_command("experiment --tasks all --rewards sparse --seeds 1 --escape-episodes -1 --out /tmp/x") == 2);
+  CHECK(run_command("experiment --tasks all --rewards sparse --seeds 1 --expert-demonstrations -1 --out /tmp/x") == 2);
   CHECK(run_command("experiment --tasks all --rewards sparse --seeds 1 --out /tmp/x --bogus 1") == 2);
   CHECK(run_command("experiment --tasks \"fly to the moon\" --rewards sparse --seeds 1 --out /tmp/victor_rl_x") == 1);
   CHECK(run_command("experiment --tasks all --rewards telepathy --seeds 1 --out /tmp/victor_rl_x") == 1);
@@ -233,7 +251,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                           "--decoys", "12", "--in-order-motions", "--envs", "3",
                           "--ppo-lr", "1e-4", "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005",
                           "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32",
-                          "--escape-episodes", "3", "--advance-progress", "0.75", "--lapse-progress", "0.4",
+                          "--escape-episodes", "3", "--expert-demonstrations", "5", "--advance-progress", "0.75",
+                          "--lapse-progress", "0.4",
                           "--frame-size", "96", "--context-lag", "2", "--motion-context-only"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);
@@ -244,6 +263,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.experiment.ppo.steps_per_env == 64);
   CHECK(o.experiment.ppo.minibatch == 32);
   CHECK(o.experiment.escape_episodes == 3);
+  CHECK(o.experiment.expert_demonstrations == 5);
   CHECK(o.zoo.shaping_gamma == Approx(0.9f));
   CHECK(o.zoo.mpe.train.weights.progress_contrast == 0.25);
   CHECK(o.zoo.mpe.calibrated_progress == 0.8f);

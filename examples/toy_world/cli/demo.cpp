@@ -1,7 +1,8 @@
 // victor-toyworld demo, the README's main demo: make the motion-level videos, train the reward model
 // on them, train PPO on "open the drawer then move the blue block to the drawer" once with the
 // `victor` reward, once with `sparse` and once with `victor-oracle` (the ceiling: a perfect Motion
-// Progress Evaluator), print the three success rates and write the potential curves.
+// Progress Evaluator), print the three success rates, where the victor reward falls in the way of its failed
+// episodes and of expert demonstrations (escape_probe.hpp), and write the potential curves.
 #include <Eigen/Core>
 
 #include <chrono>
@@ -76,6 +77,20 @@ int run(const std::vector<std::string>& argv) {
                 "reward in %d, most at \"%s\" (%d, %.2f deep on average)\n",
                 probe.continued, rl::wall_count(probe), std::string(tw::description(*at)).c_str(), m.walls,
                 m.wall_height / m.walls);
+  }
+  if (options.experiment.expert_demonstrations > 0) {
+    const int n = options.experiment.expert_demonstrations;
+    const rl::EscapeProbe experts = rl::probe_on_experts(task, "victor", zoo, options.experiment);
+    if (const auto at = rl::most_walled(experts)) {
+      const rl::MotionRise& m = experts.motions[std::size_t(*at)];
+      std::printf("along %d expert demonstrations of the task from its start, the victor potential falls by more than "
+                  "%.2f below its best so far in %d, most at \"%s\" (%d, %.2f deep on average)\n",
+                  n, rl::escape_wall, rl::wall_count(experts), std::string(tw::description(*at)).c_str(), m.walls,
+                  m.wall_height / m.walls);
+    } else {
+      std::printf("along %d expert demonstrations of the task from its start, the victor potential never falls by "
+                  "more than %.2f below its best so far\n", n, rl::escape_wall);
+    }
   }
   std::printf("figures: %s, %s (%.0f s in all)\n", (out / "potential.png").string().c_str(),
               (out / "learning_curves.png").string().c_str(), elapsed());

@@ -40,13 +40,19 @@ int run(const std::vector<std::string>& argv) {
                options.experiment.steps_scale);
   const rl::RewardZoo zoo(options.zoo, rewards, &std::cerr);
   const auto runs = rl::run_experiment(tasks, rewards, first_seed, seeds, zoo, options.experiment, stderr);
-  const rl::Outcomes results = rl::outcomes(runs);
+  rl::Outcomes results = rl::outcomes(runs);
+  if (options.experiment.expert_demonstrations > 0) {
+    std::fprintf(stderr, "probing the rewards along %d expert demonstrations per task ...\n",
+                 options.experiment.expert_demonstrations);
+    results.experts = rl::probe_rewards_on_experts(tasks, rewards, zoo, options.experiment);
+  }
 
   std::string command = "victor-toyworld experiment";
   for (const auto& s : argv) command += " " + (s.find(' ') != std::string::npos ? "\"" + s + "\"" : s);
   const std::filesystem::path dir(out);
   rl::write_results_json(dir / "results.json", results);
-  rl::write_tables_markdown(dir / "tables.md", results, command, options.experiment.escape_episodes);
+  rl::write_tables_markdown(dir / "tables.md", results, command, options.experiment.escape_episodes,
+                            options.experiment.expert_demonstrations);
   rl::write_learning_curves(dir / "learning_curves.png", runs, tasks, rewards);
   std::fprintf(stderr, "writing potential-curve figures ...\n");
   rl::write_potential_figures(dir, zoo, rewards);

@@ -22,8 +22,9 @@ struct ExperimentOptions {
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
 // options joined with these (shared_options), so that none can be missing from one command's list. The number of
 // task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
-inline constexpr std::array<std::string_view, 25> shared_option_names = {
+inline constexpr std::array<std::string_view, 26> shared_option_names = {
     "--steps-scale",       "--threads",           "--envs",               "--eval-episodes", "--escape-episodes",
+    "--expert-demonstrations",
     "--ppo-lr",            "--ppo-entropy",       "--ppo-entropy-final",  "--ppo-epochs",    "--ppo-rollout",
     "--ppo-minibatch",     "--per-motion",        "--handover-starts",    "--decoys",        "--reward-steps",
     "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
@@ -31,7 +32,8 @@ inline constexpr std::array<std::string_view, 25> shared_option_names = {
 inline constexpr std::array<std::string_view, 3> shared_switch_names = {"--mpe-ensemble", "--in-order-motions",
                                                                         "--motion-context-only"};
 inline constexpr std::string_view shared_options_usage =
-    "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] [--ppo-lr X] "
+    "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] "
+    "[--expert-demonstrations N] [--ppo-lr X] "
     "[--ppo-entropy X [--ppo-entropy-final X]] [--ppo-epochs N] [--ppo-rollout N] [--ppo-minibatch N] "
     "[--per-motion N] [--handover-starts Q] [--decoys N] [--reward-steps N] "
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
@@ -53,6 +55,8 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   o.experiment.envs = a.number("--envs", o.experiment.envs, std::size_t(1), std::size_t(1024));
   o.experiment.eval_episodes = a.number("--eval-episodes", o.experiment.eval_episodes, 1, 100000);
   o.experiment.escape_episodes = a.number("--escape-episodes", o.experiment.escape_episodes, 0, 100000);
+  o.experiment.expert_demonstrations =
+      a.number("--expert-demonstrations", o.experiment.expert_demonstrations, 0, 100000);
   auto& ppo = o.experiment.ppo;  // Table 12 fixes only the learning rate, gamma and reward normalisation
   ppo.lr = a.number("--ppo-lr", ppo.lr, 1e-7, 1.0);
   ppo.entropy = a.number("--ppo-entropy", ppo.entropy, 0.0, 10.0);
