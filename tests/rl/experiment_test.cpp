@@ -2,7 +2,7 @@
 // writes results.json in the documented shape (with where the evaluation episodes end, by the reward and by the
 // oracle), the tables and valid, non-trivial PNG figures; the zoo
 // keeps the best of several MPE candidates, or averages them; bad command lines give exit code 2, an unknown task or
-// reward exit code 1.
+// reward exit code 1, each with a message naming what it refuses.
 #include <catch2/catch.hpp>
 
 #include <stb/stb_image.h>
@@ -15,11 +15,16 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
 #include "experiment.hpp"
 #include "report.hpp"
+#include "support/refusal.hpp"
 #include "task_env.hpp"
 #include "toy_world/cli/experiment_options.hpp"
 
@@ -33,6 +38,11 @@ int run_command(const std::string& args) {
   const std::string cmd = std::string(VICTOR_TOYWORLD_CLI) + " " + args + " > /dev/null 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// `args` is refused with exit code `code` and a message naming `fault`.
+void refused(const std::string& args, int code, const std::string& fault) {
+  victor::test::check_refused(std::string(VICTOR_TOYWORLD_CLI) + " " + args, code, fault);
 }
 
 // Decodes a PNG; returns the share of pixels that are not background white (0 when it does not decode).
@@ -183,51 +193,72 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   fs::remove_all(out);
 }
 
+// Each refusal says what it refuses on its first line, and a refused run writes nothing.
 TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
-  CHECK(run_command("experiment") == 2);
-  CHECK(run_command("experiment --tasks all --rewards sparse --seeds 0 --out /tmp/x") == 2);
-  CHECK(run_command("experiment --tasks all --rewards sparse --seeds 1 --first-seed -1 --out /tmp/x") == 2);
-  CHECK(run_command("experiment --tasks all --rewards sparse --seeds 1 --escape-episodes -1 --out /tmp/x") == 2);
-  CHECK(run_command("experiment --tasks all --rewards sparse --seeds 1 --expert-demonstrations -1 --out /tmp/x") == 2);
-  CHECK(run_command("experiment --tasks all --rewards sparse --seeds 1 --out /tmp/x --bogus 1") == 2);
-  CHECK(run_command("experiment --tasks \"fly to the moon\" --rewards sparse --seeds 1 --out /tmp/victor_rl_x") == 1);
-  CHECK(run_command("experiment --tasks all --rewards telepathy --seeds 1 --out /tmp/victor_rl_x") == 1);
-  CHECK(run_command("experiment --tasks all --rewards victor --seeds 1 --mpe-candidates 0 --out /tmp/victor_rl_x") == 2);
-  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --shaping-gamma 0.3 --out /tmp/victor_rl_x") == 2);
-  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --mpe-ensemble 1 --out /tmp/victor_rl_x") == 2);
-  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --progress-contrast -1 --out /tmp/victor_rl_x") == 2);
-  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --per-task 2 --out /tmp/victor_rl_x") == 2);
-  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --calibrated-progress 1.5 --out /tmp/victor_rl_x") == 2);
-  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --handover-starts 2 --out /tmp/victor_rl_x") == 2);
-  CHECK(run_command("experiment --tasks all --rewards stage --seeds 1 --decoys -1 --out /tmp/victor_rl_x") == 2);
-  // Out of range: no environment, a negative count, PPO settings that cannot train, frames outside [32, 256].
-  for (const char* bad : {"--envs 0", "--envs -1", "--ppo-lr 0", "--ppo-entropy -0.1", "--ppo-entropy-final -0.1", "--ppo-epochs 0",
-                          "--ppo-rollout 0", "--ppo-minibatch 0", "--frame-size 16", "--frame-size 300",
-                          "--frame-size 0"}) {
-    INFO(bad);
-    CHECK(run_command(std::string("experiment --tasks all --rewards stage --seeds 1 --out /tmp/victor_rl_x ") + bad) == 2);
+  const fs::path out = fs::temp_directory_path() / ("victor_rl_refused_" + std::to_string(::getpid()));
+  const std::string run = "experiment --tasks all --rewards stage --seeds 1 --out " + out.string() + " ";
+  refused("experiment", 2, "missing option --tasks");
+  refused("experiment --tasks all --rewards sparse --seeds 1", 2, "missing option --out");
+  refused("experiment --tasks , --rewards stage --seeds 1 --out " + out.string(), 2, "need at least one name");
+  refused(run + "--seeds 0", 2, "given twice");
+  refused("experiment --tasks all --rewards sparse --seeds 0 --out " + out.string(), 2,
+          "--seeds expects a number in [1, 100], got \"0\"");
+  refused(run + "--bogus 1", 2, "unknown argument \"--bogus\"");
+  refused("experiment --tasks \"fly to the moon\" --rewards sparse --seeds 1 --out " + out.string(), 1,
+          "unknown task \"fly to the moon\"");
+  refused("experiment --tasks all --rewards sparse,telepathy --seeds 1 --out " + out.string(), 1,
+          "unknown reward \"telepathy\"; known rewards: sparse, stage");
+  refused(run + "--mpe-ensemble 1", 2, "unknown argument \"1\"");  // a switch takes no value
+  // Out of range: the option, its range and the value given.
+  for (const auto& [bad, fault] : std::vector<std::pair<std::string, std::string>>{
+           {"--first-seed -1", "--first-seed expects a number in [0, 1000000], got \"-1\""},
+           {"--escape-episodes -1", "--escape-episodes expects"},
+           {"--expert-demonstrations -1", "--expert-demonstrations expects"},
+           {"--mpe-candidates 0", "--mpe-candidates expects a number in [1, 64], got \"0\""},
+           {"--shaping-gamma 0.3", "--shaping-gamma expects a number in [0.5, 1], got \"0.3\""},
+           {"--progress-contrast -1", "--progress-contrast expects"},
+           {"--per-task 2", "--per-task expects a number in [3, 10000], got \"2\""},
+           {"--calibrated-progress 1.5", "--calibrated-progress expects a number in [0, 1], got \"1.5\""},
+           {"--handover-starts 2", "--handover-starts expects"},
+           {"--decoys -1", "--decoys expects"},
+           {"--envs 0", "--envs expects a number in [1, 1024], got \"0\""},
+           {"--envs -1", "--envs expects"},
+           {"--ppo-lr 0", "--ppo-lr expects a number in [1e-07, 1], got \"0\""},
+           {"--ppo-entropy -0.1", "--ppo-entropy expects"},
+           {"--ppo-entropy-final -0.1", "--ppo-entropy-final expects"},
+           {"--ppo-epochs 0", "--ppo-epochs expects"},
+           {"--ppo-rollout 0", "--ppo-rollout expects"},
+           {"--ppo-minibatch 0", "--ppo-minibatch expects"},
+           {"--frame-size 16", "--frame-size expects a number in [32, 256], got \"16\""},
+           {"--frame-size 300", "--frame-size expects"},
+           {"--frame-size 0", "--frame-size expects"},
+           {"--context-lag -1", "--context-lag expects"},
+           {"--anchor -1", "--anchor expects a number in [0, 1000], got \"-1\""},
+           // --calibrated-motions: only with --calibrated-progress, with a motion, and each a motion of the schema.
+           {"--calibrated-motions \"reach the blue block\"", "--calibrated-motions needs --calibrated-progress"},
+           {"--calibrated-progress 1 --calibrated-motions \" , \"", "--calibrated-motions needs a motion"},
+           // --advance-progress: only with --in-order-motions, and in (0, 1].
+           {"--advance-progress 0.8", "--advance-progress P needs --in-order-motions"},
+           {"--in-order-motions --advance-progress 0", "--advance-progress expects P in (0, 1], got 0"},
+           {"--in-order-motions --advance-progress 1.2", "--advance-progress expects a number in [0, 1], got \"1.2\""},
+           {"--in-order-motions --advance-progress -0.5", "--advance-progress expects"},
+           // --lapse-progress: only with --advance-progress P, and in (0, P).
+           {"--in-order-motions --lapse-progress 0.4", "--lapse-progress L needs --advance-progress P"},
+           {"--in-order-motions --advance-progress 0.8 --lapse-progress 0", "--lapse-progress expects L in (0, 0.8)"},
+           {"--in-order-motions --advance-progress 0.8 --lapse-progress 0.8", "--lapse-progress expects L in (0, 0.8)"},
+           {"--in-order-motions --advance-progress 0.8 --lapse-progress 0.9", "got \"0.9\""},
+           {"--in-order-motions --advance-progress 0.8 --lapse-progress -0.1", "got \"-0.1\""},
+           // --motion-context-only: only with a motion context, which `victor` lacks by default.
+           {"--motion-context-only", "--motion-context-only needs a motion context"},
+           {"--context-lag 0 --motion-context-only", "--motion-context-only needs a motion context"},
+           // --anchor-to-go: only with the progress anchor weighted.
+           {"--anchor-to-go", "--anchor-to-go sets the progress anchor's target; it needs --anchor W with W > 0"},
+           {"--anchor 0 --anchor-to-go", "it needs --anchor W"}}) {
+    refused(run + bad, 2, fault);
   }
-  // --calibrated-motions: only with --calibrated-progress, with a motion, and each a motion of the schema.
-  const std::string stage = "experiment --tasks all --rewards stage --seeds 1 --out /tmp/victor_rl_x ";
-  CHECK(run_command(stage + "--calibrated-motions \"reach the blue block\"") == 2);
-  CHECK(run_command(stage + "--calibrated-progress 1 --calibrated-motions \" , \"") == 2);
-  CHECK(run_command(stage + "--calibrated-progress 1 --calibrated-motions \"reach the blue block,fly\"") == 1);
-  // --advance-progress: only with --in-order-motions, and in (0, 1].
-  CHECK(run_command(stage + "--advance-progress 0.8") == 2);
-  for (const char* bad : {"0", "1.2", "-0.5"}) {
-    INFO(bad);
-    CHECK(run_command(stage + "--in-order-motions --advance-progress " + bad) == 2);
-  }
-  // --lapse-progress: only with --advance-progress P, and in (0, P).
-  CHECK(run_command(stage + "--in-order-motions --lapse-progress 0.4") == 2);
-  for (const char* bad : {"0", "0.8", "0.9", "-0.1"}) {
-    INFO(bad);
-    CHECK(run_command(stage + "--in-order-motions --advance-progress 0.8 --lapse-progress " + bad) == 2);
-  }
-  // --motion-context-only: only with a motion context, which `victor` lacks by default.
-  CHECK(run_command(stage + "--motion-context-only") == 2);
-  CHECK(run_command(stage + "--context-lag 0 --motion-context-only") == 2);
-  CHECK(run_command(stage + "--context-lag -1") == 2);
+  refused(run + "--calibrated-progress 1 --calibrated-motions \"reach the blue block,fly\"", 1,
+          "--calibrated-motions: unknown motion \"fly\"; allowed: ");
+  CHECK_FALSE(fs::exists(out));
 }
 
 // experiment and demo parse the shared options from one list (shared_options), which the usage documents whole.
@@ -236,15 +267,15 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
     INFO(name);
     CHECK(rl::shared_options_usage.find(std::string("[") + std::string(name) + " ") != std::string_view::npos);
     for (std::string command : {"experiment --tasks all --rewards stage --seeds 1 --out /tmp/victor_rl_x", "demo"})
-      CHECK(run_command(command + " " + std::string(name) + " not-a-number") == 2);
+      refused(command + " " + std::string(name) + " not-a-number", 2, std::string(name));
   }
   for (auto name : rl::shared_switch_names) {  // a switch takes no value: a stray one is refused
     INFO(name);
     CHECK(rl::shared_options_usage.find(name) != std::string_view::npos);
-    CHECK(run_command("demo " + std::string(name) + " 1") == 2);
+    refused("demo " + std::string(name) + " 1", 2, "unknown argument \"1\"");
   }
-  CHECK(run_command("demo --tasks all") == 2);  // experiment's own options
-  CHECK(run_command("demo --per-task 5") == 2);  // demo trains no reward on task videos
+  refused("demo --tasks all", 2, "unknown argument \"--tasks\"");     // experiment's own options
+  refused("demo --per-task 5", 2, "unknown argument \"--per-task\"");  // demo trains no reward on task videos
   const rl::ExperimentOptions o = rl::experiment_options(
       rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
                           "--progress-contrast", "0.25", "--calibrated-progress", "0.8", "--handover-starts", "0.5",
@@ -253,7 +284,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                           "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32",
                           "--escape-episodes", "3", "--expert-demonstrations", "5", "--advance-progress", "0.75",
                           "--lapse-progress", "0.4",
-                          "--frame-size", "96", "--context-lag", "2", "--motion-context-only"},
+                          "--frame-size", "96", "--context-lag", "2", "--motion-context-only",
+                          "--anchor", "2", "--anchor-to-go"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);
   CHECK(o.experiment.ppo.lr == 1e-4);
@@ -277,6 +309,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.mpe.encoder.input == 96);
   CHECK(o.zoo.mpe.heads.context_lag == 2);
   CHECK(!o.zoo.mpe.heads.progress_context);  // the motion head alone reads the context
+  CHECK(o.zoo.mpe.train.weights.anchor == 2);
+  CHECK(o.zoo.mpe.train.anchor_to_go);
   const rl::ExperimentOptions some = rl::experiment_options(rl::shared_options(
       {"--calibrated-progress", "1", "--calibrated-motions", "lift the grasped blue block, reach the blue block"}, {}));
   const auto schema = victor::schemas::paper_sim();
@@ -284,6 +318,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                                                                          schema->motion_index("reach the blue block")});
   const rl::ExperimentOptions paper = rl::experiment_options(rl::shared_options({}, {}));
   CHECK(paper.zoo.mpe.train.weights.progress_contrast == 0);  // the paper's L_total
+  CHECK(paper.zoo.mpe.train.weights.anchor == 0);             // without the progress anchor
   CHECK(paper.zoo.mpe.calibrated_progress == 0);              // and WellPosedProgress{lambda_m}
   CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts
   CHECK(paper.zoo.decoys == 0);                               // and the arbitrary videos alone as l^n

@@ -34,18 +34,25 @@ inline std::string read_file(const std::filesystem::path& p) {
   return s.str();
 }
 
-// Runs `program args...` with `input` on standard input.
-inline CommandResult run_command(const std::string& program, const std::vector<std::string>& args,
-                                 const std::string& input = "") {
+// Runs the /bin/sh command line `command_line` (its words quoted as the shell reads them) with `input` on
+// standard input.
+inline CommandResult run_shell(const std::string& command_line, const std::string& input = "") {
   const auto dir = std::filesystem::temp_directory_path() / ("victor-cmd-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto in = dir / "in", out = dir / "out", err = dir / "err";
   std::ofstream(in, std::ios::binary) << input;
-  std::string cmd = shell_quote(program);
-  for (const auto& a : args) cmd += " " + shell_quote(a);
-  cmd += " <" + shell_quote(in.string()) + " >" + shell_quote(out.string()) + " 2>" + shell_quote(err.string());
+  const std::string cmd = command_line + " <" + shell_quote(in.string()) + " >" + shell_quote(out.string()) + " 2>" +
+                          shell_quote(err.string());
   const int status = std::system(cmd.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_file(out), read_file(err)};
+}
+
+// Runs `program args...` with `input` on standard input.
+inline CommandResult run_command(const std::string& program, const std::vector<std::string>& args,
+                                 const std::string& input = "") {
+  std::string cmd = shell_quote(program);
+  for (const auto& a : args) cmd += " " + shell_quote(a);
+  return run_shell(cmd, input);
 }
 
 }  // namespace victor::test

@@ -14,6 +14,7 @@
 
 #include "dataset.hpp"
 #include "support/checkpoint_metadata.hpp"
+#include "support/refusal.hpp"
 #include "victor/io/image_io.hpp"
 #include "victor/io/safetensors.hpp"
 
@@ -25,6 +26,10 @@ int run(const std::string& args, const std::string& out = "/dev/null") {
   const std::string cmd = std::string(VICTOR_TOYWORLD_CLI) + " " + args + " >" + out + " 2>/dev/null";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+// `args` is refused with exit code `code` and a message naming `fault`.
+void refused(const std::string& args, int code, const std::string& fault) {
+  victor::test::check_refused(std::string(VICTOR_TOYWORLD_CLI) + " " + args, code, fault);
 }
 // The scratch directory of this process, removed when the tests end.
 struct ScratchCleanup {
@@ -39,20 +44,24 @@ fs::path scratch(const std::string& name) {
 }
 }  // namespace
 
+// Each refusal says what it refuses on its first line.
 TEST_CASE("wrong arguments exit with 2, an unknown task with 1", "[toyworld][cli]") {
-  CHECK(run("") == 2);
-  CHECK(run("no-such-command") == 2);
+  refused("", 2, "usage: victor-toyworld <command>");
+  refused("no-such-command", 2, "unknown command \"no-such-command\"");
   CHECK(run("--help") == 0);
   CHECK(run("render --help") == 0);
-  CHECK(run("render --out " + scratch("r").string()) == 2);  // no --task
-  CHECK(run("render --task 'open the drawer' --out") == 2);
-  CHECK(run("render --task 'open the drawer' --out x --size big") == 2);
-  CHECK(run("render --task 'open the drawer' --out x --frobnicate 1") == 2);
-  CHECK(run("make-dataset --per-motion 3") == 2);  // no --out
-  CHECK(run("make-dataset --out x --size 2") == 2);
-  CHECK(run("render --task 'open the drawer' --motion 'pull the drawer out' --out x") == 2);
-  CHECK(run("render --task 'open the fridge' --out " + scratch("r").string()) == 1);
-  CHECK(run("render --motion 'yank the drawer' --out " + scratch("r").string()) == 1);
+  refused("render --out " + scratch("r").string(), 2, "one of --task and --motion");
+  refused("render --task 'open the drawer' --out", 2, "option --out needs a value");
+  refused("render --task 'open the drawer' --out x --size big", 2,
+          "--size expects a number in [16, 1024], got \"big\"");
+  refused("render --task 'open the drawer' --out x --frobnicate 1", 2, "unknown argument \"--frobnicate\"");
+  refused("make-dataset --per-motion 3", 2, "missing option --out");
+  refused("make-dataset --out x --size 2", 2, "--size expects a number in [8, 1024], got \"2\"");
+  refused("render --task 'open the drawer' --motion 'pull the drawer out' --out x", 2,
+          "exactly one of --task and --motion");
+  refused("render --task 'open the fridge' --out " + scratch("r").string(), 1,
+          "unknown task \"open the fridge\"; known tasks: \"reach");
+  refused("render --motion 'yank the drawer' --out " + scratch("r").string(), 1, "unknown motion \"yank the drawer\"");
 }
 
 TEST_CASE("render writes the frames and a contact sheet", "[toyworld][cli]") {
@@ -93,10 +102,10 @@ TEST_CASE("train-reward trains the MPE at the dataset's frame size", "[toyworld]
   CHECK(nlohmann::json::parse(f.metadata().at("mpe.encoder"))["input"] == 48);
   CHECK(run("eval-reward --data " + data.string() + " --model " + model.string()) == 0);
 
-  const fs::path small = scratch("size-data-24"), refused = scratch("size-refused.safetensors");
+  const fs::path small = scratch("size-data-24"), unwritten = scratch("size-refused.safetensors");
   REQUIRE(run(tiny + "--size 24 --out " + small.string()) == 0);
-  CHECK(run("train-reward --data " + small.string() + " --out " + refused.string() + " --steps 2") == 1);
-  CHECK_FALSE(fs::exists(refused));
+  refused("train-reward --data " + small.string() + " --out " + unwritten.string() + " --steps 2", 1, "24");
+  CHECK_FALSE(fs::exists(unwritten));
 }
 
 // The learned reward's two commands on a dataset with one validation episode of each kind (episode i
@@ -142,7 +151,7 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   // ill-posed (each motion ends about where it starts), which is refused; one planted where every motion closes
   // from distance 20 to 5 is read, and changes phi along the task videos but not the motion or the stage.
   CHECK(j["calibrated_progress"] == 0.0);  // the paper's reading
-  CHECK(run(eval + model.string() + " --calibrated-progress 0.8") == 1);
+  refused(eval + model.string() + " --calibrated-progress 0.8", 1, "CalibratedProgress: motion 0 starts at distance");
   const fs::path ranged = scratch("learn-ranged.safetensors"), calibrated_report = scratch("learn-calibrated.json");
   fs::copy_file(model, ranged);
   const std::size_t motions = j["progress_range"].size();
@@ -157,8 +166,8 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   CHECK(c["motion_accuracy"] == j["motion_accuracy"]);
   CHECK(c["state_accuracy"] == j["state_accuracy"]);
   CHECK(c["potential_spearman_per_task"] != j["potential_spearman_per_task"]);
-  CHECK(run(eval + ranged.string() + " --calibrated-progress 1.5") == 2);
-  CHECK(run(eval + ranged.string() + " --calibrated-progress -0.2") == 2);
+  refused(eval + ranged.string() + " --calibrated-progress 1.5", 2, "--calibrated-progress expects");
+  refused(eval + ranged.string() + " --calibrated-progress -0.2", 2, "--calibrated-progress expects");
 
   // The paper's single-frame heads train and evaluate too, here with the to-go progress anchor and the progress
   // contrast.
@@ -168,7 +177,8 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   REQUIRE(run(eval + single.string(), single_report.string()) == 0);
   std::ifstream single_in(single_report);
   CHECK(nlohmann::json::parse(single_in)["context_lag"] == 0);
-  CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --context-lag -1") == 2);
+  const std::string train = "train-reward --data " + data.string() + " --out " + single.string();
+  refused(train + " --context-lag -1", 2, "--context-lag expects");
   // The context on the motion head alone: the progress head keeps the single frame; it needs a lag.
   const fs::path motion_only = scratch("learn-motion-only.safetensors"), motion_report = scratch("learn-motion.json");
   REQUIRE(run("train-reward --data " + data.string() + " --out " + motion_only.string() +
@@ -179,12 +189,11 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   CHECK(int(motion_json["context_lag"]) > 0);
   CHECK(motion_json["progress_context"] == false);
   CHECK(j["progress_context"] == true);  // the toy world's default: both heads see it
-  CHECK(run("train-reward --data " + data.string() + " --out " + single.string() +
-            " --context-lag 0 --motion-context-only") == 2);
-  CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --anchor -1") == 2);
-  CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --anchor heavy") == 2);
-  CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --progress-contrast -2") == 2);
-  CHECK(run("train-reward --data " + data.string() + " --out " + single.string() + " --anchor-to-go") == 2);  // no anchor
+  refused(train + " --context-lag 0 --motion-context-only", 2, "--motion-context-only needs a motion context");
+  refused(train + " --anchor -1", 2, "--anchor expects");
+  refused(train + " --anchor heavy", 2, "got \"heavy\"");
+  refused(train + " --progress-contrast -2", 2, "--progress-contrast expects");
+  refused(train + " --anchor-to-go", 2, "it needs --anchor W");  // no anchor
 
   CHECK(j["in_order"] == false);  // the paper's per-frame argmax may read any candidate
   const fs::path order_report = scratch("learn-order.json");
@@ -195,7 +204,7 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   CHECK(ordered["advance_progress"] == 0);
   // The bars of --advance-progress come from the progress range too: refused on the ill-posed one, read on the
   // planted one.
-  CHECK(run(eval + model.string() + " --in-order-motions --advance-progress 0.8") == 1);
+  refused(eval + model.string() + " --in-order-motions --advance-progress 0.8", 1, "advance_bars: motion 0 starts at");
   const fs::path barred_report = scratch("learn-barred.json");
   REQUIRE(run(eval + ranged.string() + " --in-order-motions --advance-progress 0.8", barred_report.string()) == 0);
   std::ifstream barred_in(barred_report);
@@ -208,21 +217,20 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   REQUIRE(run(lapsing + "0.4", lapse_report.string()) == 0);
   std::ifstream lapse_in(lapse_report);
   CHECK(nlohmann::json::parse(lapse_in)["lapse_progress"].get<float>() == 0.4f);
-  CHECK(run(lapsing + "0.8") == 2);
-  CHECK(run(eval + ranged.string() + " --in-order-motions --lapse-progress 0.4") == 2);
-  CHECK(run(eval + model.string() + " --advance-progress 0.8") == 2);  // only with --in-order-motions
-  CHECK(run(eval + model.string() + " --in-order-motions --advance-progress 0") == 2);
-  CHECK(run(eval + model.string() + " --in-order-motions 1") == 2);  // a switch takes no value
+  refused(lapsing + "0.8", 2, "--lapse-progress expects L in (0, 0.8");
+  refused(eval + ranged.string() + " --in-order-motions --lapse-progress 0.4", 2, "needs --advance-progress P");
+  refused(eval + model.string() + " --advance-progress 0.8", 2, "needs --in-order-motions");
+  refused(eval + model.string() + " --in-order-motions --advance-progress 0", 2, "--advance-progress expects");
+  refused(eval + model.string() + " --in-order-motions 1", 2, "unknown argument \"1\"");  // a switch takes no value
   CHECK(run(eval + model.string() + " --split train --stickiness 0.6") == 0);
-  CHECK(run(eval + model.string() + " --split test") == 2);
-  CHECK(run(eval + model.string() + " --stickiness 1") == 2);  // must lie in [0, 1)
-  CHECK(run(eval + model.string() + " --lambda-c 1.5") == 2);  // a confidence lies in [0, 1]
-
-  CHECK(run(eval + model.string() + " --hold-margin -1") == 2);  // out of range
-  CHECK(run(eval + scratch("no-such-model.safetensors").string()) == 1);
+  refused(eval + model.string() + " --split test", 2, "\"test\"");
+  refused(eval + model.string() + " --stickiness 1", 2, "--stickiness");  // must lie in [0, 1)
+  refused(eval + model.string() + " --lambda-c 1.5", 2, "--lambda-c");    // a confidence lies in [0, 1]
+  refused(eval + model.string() + " --hold-margin -1", 2, "--hold-margin");  // out of range
+  refused(eval + scratch("no-such-model.safetensors").string(), 1, "no-such-model.safetensors");
   const fs::path truncated = scratch("truncated.safetensors");
   fs::copy_file(model, truncated);
   fs::resize_file(truncated, fs::file_size(model) / 2);
-  CHECK(run(eval + truncated.string()) == 1);
-  CHECK(run("train-reward --data " + scratch("no-such-data").string() + " --out " + model.string()) == 1);
+  refused(eval + truncated.string(), 1, "truncated.safetensors");
+  refused("train-reward --data " + scratch("no-such-data").string() + " --out " + model.string(), 1, "no-such-data");
 }

@@ -52,7 +52,9 @@ struct MpeSettings {
   MpeTrainConfig train = tw::LearnedRewardSettings{}.mpe;
   // The paper's per-frame argmax. With in_order (--in-order-motions) the 11-task success sum was 3.84 against the
   // argmax's 3.82 (6 PPO seeds, video set 0) and 2.52 against 2.90 (3 seeds, set 4), the oracle's potential where
-  // the episodes end 6.72 against 6.88 and 5.91 against 6.07 (issue 5's notes).
+  // the episodes end 6.72 against 6.88 and 5.91 against 6.07 (issue 5's notes). At twice Table 8's budget (3
+  // seeds, set 0) it summed 5.94 against 7.21: it took the demo task from 0.03 to 0.35 but lost "open the box then
+  // pick the blue block" (0 against 0.64), though it leaves that task's walls along the experts as they were.
   FilteredSelection selection = tw::LearnedRewardSettings{}.selection;
   float lambda_c = tw::LearnedRewardSettings{}.lambda_c;
   // MPEs trained from different seeds, of which `victor` keeps the one whose progress best ranks held-out motion

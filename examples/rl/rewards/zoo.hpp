@@ -31,6 +31,16 @@ inline const std::vector<std::string>& reward_names() {
   return names;
 }
 
+// Throws victor::parse_error naming the first of `names` that reward_names() lacks, and the names it has.
+inline void check_reward_names(const std::vector<std::string>& names) {
+  for (const auto& n : names)
+    if (std::find(reward_names().begin(), reward_names().end(), n) == reward_names().end()) {
+      std::string known;
+      for (const auto& k : reward_names()) known += (known.empty() ? "" : ", ") + k;
+      throw parse_error("unknown reward \"" + n + "\"; known rewards: " + known);
+    }
+}
+
 struct ZooSettings {
   int per_motion = 150;  // motion-level videos per motion (the paper's 150)
   int per_task = 150;    // full-length videos per task (the paper's 150)
@@ -71,12 +81,7 @@ class RewardZoo {
  public:
   // Makes the videos and trains every model that `names` need, `threads` models at a time.
   RewardZoo(const ZooSettings& s, const std::vector<std::string>& names, std::ostream* log) : settings_(s) {
-    for (const auto& n : names)
-      if (std::find(reward_names().begin(), reward_names().end(), n) == reward_names().end()) {
-        std::string known;
-        for (const auto& k : reward_names()) known += (known.empty() ? "" : ", ") + k;
-        throw parse_error("unknown reward \"" + n + "\"; known rewards: " + known);
-      }
+    check_reward_names(names);
     auto wants = [&](const std::string& n) { return std::find(names.begin(), names.end(), n) != names.end(); };
     const bool victor = wants("victor") || wants("victor-stage") || wants("victor-stage-motion");
     const bool tasks = wants("liv") || wants("lorel") || wants("victor-task");

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "victor/motion/mpe_model.hpp"
+#include "victor/motion/trainer.hpp"
 
 namespace victor::toyworld::cli {
 
@@ -21,6 +22,14 @@ class usage_error : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// A number as a user would write it: 0.8, not std::to_string's 0.800000.
+template <class T>
+std::string number_text(T v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
 
 class Args {
  public:
@@ -59,8 +68,8 @@ class Args {
     T out{};
     const auto [end, ec] = std::from_chars(v->data(), v->data() + v->size(), out);
     if (ec != std::errc() || end != v->data() + v->size() || out < lo || out > hi)
-      throw usage_error("option " + std::string(name) + " expects a number in [" + std::to_string(lo) + ", " +
-                        std::to_string(hi) + "], got \"" + *v + "\"");
+      throw usage_error("option " + std::string(name) + " expects a number in [" + number_text(lo) + ", " +
+                        number_text(hi) + "], got \"" + *v + "\"");
     return out;
   }
 
@@ -99,7 +108,7 @@ inline float lapse_progress_option(const Args& a, float advance) {
   if (advance == 0) throw usage_error("--lapse-progress L needs --advance-progress P");
   const float lapse = a.number("--lapse-progress", 0.f, 0.f, advance);
   if (!(lapse > 0 && lapse < advance))
-    throw usage_error("--lapse-progress expects L in (0, " + std::to_string(advance) + "), got " + *given);
+    throw usage_error("--lapse-progress expects L in (0, " + number_text(advance) + "), got " + *given);
   return lapse;
 }
 
@@ -110,6 +119,15 @@ inline void motion_context_options(const Args& a, MpeHeadConfig& heads) {
   heads.progress_context = !a.flag("--motion-context-only");
   if (!heads.progress_context && heads.context_lag == 0)
     throw usage_error("--motion-context-only needs a motion context: --context-lag K with K > 0");
+}
+
+// --anchor W and --anchor-to-go, for the MPE's progress anchor (MpeLossWeights::anchor, MpeTrainConfig::anchor_to_go);
+// `train` holds the command's defaults. The switch sets the anchor's target, so it needs a weight W > 0.
+inline void anchor_options(const Args& a, MpeTrainConfig& train) {
+  train.weights.anchor = a.number<double>("--anchor", train.weights.anchor, 0, 1000);
+  train.anchor_to_go = a.flag("--anchor-to-go");
+  if (train.anchor_to_go && train.weights.anchor == 0)
+    throw usage_error("--anchor-to-go sets the progress anchor's target; it needs --anchor W with W > 0");
 }
 
 }  // namespace victor::toyworld::cli

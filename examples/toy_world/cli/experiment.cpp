@@ -29,6 +29,7 @@ int run(const std::vector<std::string>& argv) {
   else  // an unknown name: exit 1, naming the tasks
     for (const auto& name : tw::cli::split_list(task_list)) tasks.push_back(tw::task_index(name));
   if (tasks.empty() || rewards.empty()) throw tw::cli::usage_error("--tasks and --rewards need at least one name");
+  rl::check_reward_names(rewards);  // an unknown name: exit 1 before anything is written
   rl::ExperimentOptions options = rl::experiment_options(a);
   options.zoo.per_task = a.number("--per-task", options.zoo.per_task, 3, 10000);
   Eigen::setNbThreads(1);  // parallelism is over runs, one per core

@@ -22,21 +22,23 @@ struct ExperimentOptions {
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
 // options joined with these (shared_options), so that none can be missing from one command's list. The number of
 // task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
-inline constexpr std::array<std::string_view, 26> shared_option_names = {
+inline constexpr std::array<std::string_view, 27> shared_option_names = {
     "--steps-scale",       "--threads",           "--envs",               "--eval-episodes", "--escape-episodes",
     "--expert-demonstrations",
     "--ppo-lr",            "--ppo-entropy",       "--ppo-entropy-final",  "--ppo-epochs",    "--ppo-rollout",
     "--ppo-minibatch",     "--per-motion",        "--handover-starts",    "--decoys",        "--reward-steps",
     "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
-    "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--context-lag", "--seed"};
-inline constexpr std::array<std::string_view, 3> shared_switch_names = {"--mpe-ensemble", "--in-order-motions",
-                                                                        "--motion-context-only"};
+    "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--context-lag", "--anchor",
+    "--seed"};
+inline constexpr std::array<std::string_view, 4> shared_switch_names = {"--mpe-ensemble", "--in-order-motions",
+                                                                        "--motion-context-only", "--anchor-to-go"};
 inline constexpr std::string_view shared_options_usage =
     "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] "
     "[--expert-demonstrations N] [--ppo-lr X] "
     "[--ppo-entropy X [--ppo-entropy-final X]] [--ppo-epochs N] [--ppo-rollout N] [--ppo-minibatch N] "
     "[--per-motion N] [--handover-starts Q] [--decoys N] [--reward-steps N] "
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
+    "[--anchor W [--anchor-to-go]] "
     "[--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] "
     "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--frame-size N] "
     "[--context-lag K [--motion-context-only]] [--seed S]";
@@ -74,6 +76,7 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   o.zoo.shaping_gamma = float(a.number("--shaping-gamma", double(o.zoo.shaping_gamma), 0.5, 1.0));
   auto& weights = o.zoo.mpe.train.weights;
   weights.progress_contrast = a.number("--progress-contrast", weights.progress_contrast, 0.0, 1000.0);
+  toyworld::cli::anchor_options(a, o.zoo.mpe.train);  // L_anchor, beyond the paper's L_total: off by default
   auto& mpe = o.zoo.mpe;
   mpe.calibrated_progress = float(a.number("--calibrated-progress", double(mpe.calibrated_progress), 0.0, 1.0));
   if (const auto motions = a.get("--calibrated-motions")) {

@@ -26,12 +26,9 @@ int run(const std::vector<std::string>& argv) {
   if (args.flag("--no-tcn")) s.mpe.weights.tcn = 0;
   if (args.flag("--no-mcn")) s.mpe.weights.mcn = 0;
   if (args.flag("--no-lfcn")) s.mpe.weights.lfcn = 0;
-  s.mpe.weights.anchor = args.number<double>("--anchor", s.mpe.weights.anchor, 0, 1000);
+  cli::anchor_options(args, s.mpe);
   s.mpe.weights.progress_contrast =
       args.number<double>("--progress-contrast", s.mpe.weights.progress_contrast, 0, 1000);
-  s.mpe.anchor_to_go = args.flag("--anchor-to-go");
-  if (s.mpe.anchor_to_go && s.mpe.weights.anchor == 0)
-    throw cli::usage_error("--anchor-to-go sets the progress anchor's target; it needs --anchor W with W > 0");
 
   const auto schema = schemas::paper_sim();
   const SchemaMap map(*schema);
