@@ -40,10 +40,7 @@ int run_command(const std::string& args) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-// `args` is refused with exit code `code` and a message naming `fault`.
-void refused(const std::string& args, int code, const std::string& fault) {
-  victor::test::check_refused(std::string(VICTOR_TOYWORLD_CLI) + " " + args, code, fault);
-}
+using victor::test::refused;
 
 // Decodes a PNG; returns the share of pixels that are not background white (0 when it does not decode).
 double ink_share(const fs::path& png, int& w, int& h) {

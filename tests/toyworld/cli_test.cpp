@@ -27,10 +27,7 @@ int run(const std::string& args, const std::string& out = "/dev/null") {
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
-// `args` is refused with exit code `code` and a message naming `fault`.
-void refused(const std::string& args, int code, const std::string& fault) {
-  victor::test::check_refused(std::string(VICTOR_TOYWORLD_CLI) + " " + args, code, fault);
-}
+using victor::test::refused;
 // The scratch directory of this process, removed when the tests end.
 struct ScratchCleanup {
   ~ScratchCleanup() {
@@ -104,7 +101,8 @@ TEST_CASE("train-reward trains the MPE at the dataset's frame size", "[toyworld]
 
   const fs::path small = scratch("size-data-24"), unwritten = scratch("size-refused.safetensors");
   REQUIRE(run(tiny + "--size 24 --out " + small.string()) == 0);
-  refused("train-reward --data " + small.string() + " --out " + unwritten.string() + " --steps 2", 1, "24");
+  refused("train-reward --data " + small.string() + " --out " + unwritten.string() + " --steps 2", 1,
+          "frames are 24x24");
   CHECK_FALSE(fs::exists(unwritten));
 }
 
