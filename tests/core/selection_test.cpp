@@ -198,6 +198,13 @@ TEST_CASE("FilteredSelection's lapse_bar un-meets the bar of a motion read farth
   misfit.lapse_bar.resize(3);
   FilteredSelection::state_type fresh;
   CHECK_THROWS_WITH(misfit(first, 0, fresh), Catch::Contains("lapse_bar has 3 motions, expected advance_bar's 14"));
+  // A lapse nearer the text than its bar is refused, naming the motion: at the bar itself it is read.
+  FilteredSelection inside = gated;
+  inside.lapse_bar[11] = 5.5f;
+  CHECK_THROWS_WITH(inside(first, 0, fresh), Catch::Contains("motion 11's lapse_bar 5.5") &&
+                                                 Catch::Contains("inside its advance_bar 6"));
+  inside.lapse_bar[11] = 6;
+  CHECK_NOTHROW(inside(first, 0, fresh));
 }
 
 TEST_CASE("advance_bars puts each motion's bar a fraction of the way from its measured start to its end",

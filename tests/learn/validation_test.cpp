@@ -289,6 +289,12 @@ TEST_CASE("CalibratedProgress reads each motion from 0 at its mean start to at_e
                     Catch::Contains("motion 0") && Catch::Contains("finite"));
   CHECK_THROWS_WITH(CalibratedProgress(ProgressRange{{24, 18}, {14}, {30, 30}}),
                     Catch::Contains("2 starts, 1 ends and 2 video counts"));
+  // Given the schema's names, the check names the motion; a motion past the names keeps its index alone.
+  const std::vector<std::string> names{"reach the blue block", "lift the grasped blue block"};
+  CHECK_THROWS_WITH(check_progress_range(ProgressRange{{24, 12}, {14, 13}, {30, 30}}, "who", names),
+                    Catch::StartsWith("who: motion 1 (\"lift the grasped blue block\") starts at distance 12"));
+  CHECK_THROWS_WITH(check_progress_range(ProgressRange{{24, 18, 9}, {14, 13, 9}, {30, 30, 30}}, "who", names),
+                    Catch::StartsWith("who: motion 2 starts at distance 9"));
 }
 
 TEST_CASE("SelectedProgress reads the chosen motions by one rule and the others by another", "[learn][validation]") {

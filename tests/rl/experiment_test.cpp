@@ -516,14 +516,15 @@ TEST_CASE("victor reads progress on each motion's range when calibrated", "[expe
   // A motion whose videos do not come nearer its text cannot be calibrated: refused by name.
   rl::TrainedMpe flat = mpe;
   flat.range.end[4] = flat.range.start[4] + 1;
-  CHECK_THROWS_WITH(rl::victor_reward<victor::Hierarchical>(flat, s.mpe, task, 1), Catch::Contains("motion 4 starts at"));
+  const std::string flat_motion = "motion 4 (\"" + victor::schemas::paper_sim()->motions[4] + "\") starts at";
+  CHECK_THROWS_WITH(rl::victor_reward<victor::Hierarchical>(flat, s.mpe, task, 1), Catch::Contains(flat_motion));
   // The bars of advance_progress are read off the same range, and refuse the flat motion too.
   s.mpe.calibrated_progress = 0;
   s.mpe.selection.in_order = true;
   s.mpe.advance_progress = 0.8f;
   CHECK_NOTHROW(rl::victor_reward<victor::Hierarchical>(mpe, s.mpe, task, 1));
   CHECK_THROWS_WITH(rl::victor_reward<victor::Hierarchical>(flat, s.mpe, task, 1),
-                    Catch::Contains("advance_bars: motion 4 starts at"));
+                    Catch::Contains(flat_motion));
 }
 
 namespace {

@@ -149,7 +149,8 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   // ill-posed (each motion ends about where it starts), which is refused; one planted where every motion closes
   // from distance 20 to 5 is read, and changes phi along the task videos but not the motion or the stage.
   CHECK(j["calibrated_progress"] == 0.0);  // the paper's reading
-  refused(eval + model.string() + " --calibrated-progress 0.8", 1, "CalibratedProgress: motion 0 starts at distance");
+  refused(eval + model.string() + " --calibrated-progress 0.8", 1,
+          "progress range: motion 0 (\"reach the open drawer holder top\") starts at distance");
   const fs::path ranged = scratch("learn-ranged.safetensors"), calibrated_report = scratch("learn-calibrated.json");
   fs::copy_file(model, ranged);
   const std::size_t motions = j["progress_range"].size();
@@ -202,7 +203,8 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   CHECK(ordered["advance_progress"] == 0);
   // The bars of --advance-progress come from the progress range too: refused on the ill-posed one, read on the
   // planted one.
-  refused(eval + model.string() + " --in-order-motions --advance-progress 0.8", 1, "advance_bars: motion 0 starts at");
+  refused(eval + model.string() + " --in-order-motions --advance-progress 0.8", 1,
+          "progress range: motion 0 (\"reach the open drawer holder top\") starts at");
   const fs::path barred_report = scratch("learn-barred.json");
   REQUIRE(run(eval + ranged.string() + " --in-order-motions --advance-progress 0.8", barred_report.string()) == 0);
   std::ifstream barred_in(barred_report);

@@ -164,6 +164,9 @@ std::shared_ptr<RewardFunction> victor_pipeline(const TrainedMpe& mpe, const Mpe
 template <class Potential>
 std::shared_ptr<RewardFunction> victor_reward(const TrainedMpe& mpe, const MpeSettings& s, int task, float gamma) {
   const WellPosedProgress paper{mpe.lambda_m};
+  // The range read by the bars and by CalibratedProgress, checked here where the schema can name its motions.
+  if (s.advance_progress != 0 || s.calibrated_progress != 0)
+    check_progress_range(mpe.range, "victor: the MPE's progress range", schemas::paper_sim()->motions);
   if (s.calibrated_progress == 0) return victor_pipeline<Potential>(mpe, s, paper, task, gamma);
   CalibratedProgress calibrated(mpe.range, s.calibrated_progress);
   if (s.calibrated_motions.empty()) return victor_pipeline<Potential>(mpe, s, std::move(calibrated), task, gamma);

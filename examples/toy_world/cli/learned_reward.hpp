@@ -176,6 +176,7 @@ struct LearnedReward {
   float advance_progress = 0;
   // With advance_progress, in (0, advance_progress): selection.lapse_bar from advance_bars(progress range, this).
   float lapse_progress = 0;
+  std::vector<std::string> motion_names;  // the schema's, by MotionId (load sets them): an ill-posed range names one
 
   LearnedVictor reward_model() const { return reward_model(WellPosedProgress{lambda_m}); }
   template <class Progress>
@@ -191,10 +192,12 @@ struct LearnedReward {
   // Each motion read on its own range (CalibratedProgress).
   CalibratedProgress calibrated_progress(float at_end = 1) const { return CalibratedProgress(range(), at_end); }
 
-  // The stored progress range. Throws victor::format_error when the checkpoint predates it.
+  // The stored progress range. Throws victor::format_error when the checkpoint predates it, and
+  // victor::shape_error, naming the motion, when a motion's range is ill-posed (check_progress_range).
   const ProgressRange& range() const {
     if (!progress_range)
       throw format_error("learned reward: no progress range (a checkpoint older than 'progress_range'); retrain it");
+    check_progress_range(*progress_range, "learned reward: progress range", motion_names);
     return *progress_range;
   }
 
@@ -232,6 +235,7 @@ struct LearnedReward {
     LearnedReward out{text, std::move(mpe), std::move(states), std::move(hold_margins)};
     out.lambda_m = read_lambda_m(f, path);
     out.progress_range = read_progress_range(f, path, schema.motions.size());
+    out.motion_names = schema.motions;
     return out;
   }
 };

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <concepts>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,17 +37,20 @@ struct ProgressRange {
 
 // Throws victor::shape_error, naming `who`, unless the range has one start, end and video count per motion and
 // every motion was measured on videos, its mean start a finite distance above its mean end (a motion the model
-// brings nearer its text).
-inline void check_progress_range(const ProgressRange& r, const std::string& who) {
+// brings nearer its text). With `names` (the schema's motions, by MotionId), the message names the motion too.
+inline void check_progress_range(const ProgressRange& r, const std::string& who,
+                                 std::span<const std::string> names = {}) {
   if (r.end.size() != r.start.size() || r.videos.size() != r.start.size())
     throw shape_error(who + ": " + std::to_string(r.start.size()) + " starts, " + std::to_string(r.end.size()) +
                       " ends and " + std::to_string(r.videos.size()) +
                       " video counts, expected one of each per motion");
+  const auto motion = [&](std::size_t b) {
+    return "motion " + std::to_string(b) + (b < names.size() ? " (\"" + names[b] + "\")" : "");
+  };
   for (std::size_t b = 0; b < r.start.size(); ++b) {
-    if (r.videos[b] <= 0)
-      throw shape_error(who + ": motion " + std::to_string(b) + " has no video its range was measured on");
+    if (r.videos[b] <= 0) throw shape_error(who + ": " + motion(b) + " has no video its range was measured on");
     if (!std::isfinite(r.start[b]) || !std::isfinite(r.end[b]) || !(r.start[b] > r.end[b]) || !(r.end[b] >= 0))
-      throw shape_error(who + ": motion " + std::to_string(b) + " starts at distance " + std::to_string(r.start[b]) +
+      throw shape_error(who + ": " + motion(b) + " starts at distance " + std::to_string(r.start[b]) +
                         " and ends at " + std::to_string(r.end[b]) +
                         ", expected finite distances >= 0 with the start above the end");
   }

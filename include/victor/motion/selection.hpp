@@ -49,8 +49,9 @@ struct FilteredSelection {
   float temperature = 1.0f;
   bool in_order = false;
   std::vector<float> advance_bar;
-  // With advance_bar: a frame that reads the furthest motion farther than lapse_bar[b] un-meets its bar, so a
-  // gripper that was at the block and left must come back before lift may be read. Empty: once met, met.
+  // With advance_bar: a frame that reads the furthest motion farther than lapse_bar[b] (>= advance_bar[b])
+  // un-meets its bar, so a gripper that was at the block and left must come back before lift may be read.
+  // Empty: once met, met.
   std::vector<float> lapse_bar;
 
   struct state_type {
@@ -71,6 +72,11 @@ struct FilteredSelection {
       if (!lapse_bar.empty() && lapse_bar.size() != advance_bar.size())
         throw error("FilteredSelection: lapse_bar has " + std::to_string(lapse_bar.size()) +
                     " motions, expected advance_bar's " + std::to_string(advance_bar.size()));
+      for (std::size_t b = 0; b < lapse_bar.size(); ++b)
+        if (!(lapse_bar[b] >= advance_bar[b]))  // nearer than the bar, a frame that met it would lapse too
+          throw error("FilteredSelection: motion " + std::to_string(b) + "'s lapse_bar " +
+                      std::to_string(lapse_bar[b]) + " is inside its advance_bar " + std::to_string(advance_bar[b]) +
+                      ", expected a distance at or beyond it");
       st.stage = stage;
       st.belief.assign(k, 1.0f / float(k));
       st.reached = -1, st.read = 0, st.done = false;
