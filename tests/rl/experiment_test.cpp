@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -24,7 +23,7 @@
 
 #include "experiment.hpp"
 #include "report.hpp"
-#include "support/refusal.hpp"
+#include "support/toyworld_cli.hpp"
 #include "task_env.hpp"
 #include "toy_world/cli/experiment_options.hpp"
 
@@ -34,13 +33,8 @@ namespace tw = victor::toyworld;
 
 namespace {
 
-int run_command(const std::string& args) {
-  const std::string cmd = std::string(VICTOR_TOYWORLD_CLI) + " " + args + " > /dev/null 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 using victor::test::refused;
+using victor::test::run_toyworld;
 
 // Decodes a PNG; returns the share of pixels that are not background white (0 when it does not decode).
 double ink_share(const fs::path& png, int& w, int& h) {
@@ -70,9 +64,11 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   const fs::path out = fs::temp_directory_path() / "victor_rl_experiment_test";
   fs::remove_all(out);
   const std::string tasks = "\"reach the blue block,open the box\"";
-  REQUIRE(run_command("experiment --tasks " + tasks + " --rewards sparse,stage,victor,liv,lorel,victor-task,victor-oracle --seeds 2 "
-                      "--steps-scale 0.01 --envs 4 --eval-episodes 4 --per-motion 4 --per-task 3 --reward-steps 5 --out " +
-                      out.string()) == 0);
+  REQUIRE(run_toyworld("experiment --tasks " + tasks +
+                       " --rewards sparse,stage,victor,liv,lorel,victor-task,victor-oracle --seeds 2 "
+                       "--steps-scale 0.01 --envs 4 --eval-episodes 4 --per-motion 4 --per-task 3 --reward-steps 5 "
+                       "--out " +
+                       out.string()) == 0);
 
   std::ifstream in(out / "results.json");
   const auto j = nlohmann::json::parse(in);
@@ -164,11 +160,11 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   // the second of two. --escape-episodes bounds the probe, and tables.md says the bound it used.
   const fs::path more = fs::temp_directory_path() / "victor_rl_experiment_test_more";
   fs::remove_all(more);
-  REQUIRE(run_command("experiment --tasks " + tasks +
-                      " --rewards victor-oracle --seeds 1 --first-seed 1 --escape-episodes 1 --expert-demonstrations 0"
-                      " --steps-scale 0.01 "
-                      "--envs 4 --eval-episodes 4 --per-motion 4 --per-task 3 --reward-steps 5 --out " +
-                      more.string()) == 0);
+  REQUIRE(run_toyworld("experiment --tasks " + tasks +
+                       " --rewards victor-oracle --seeds 1 --first-seed 1 --escape-episodes 1 --expert-demonstrations 0"
+                       " --steps-scale 0.01 "
+                       "--envs 4 --eval-episodes 4 --per-motion 4 --per-task 3 --reward-steps 5 --out " +
+                       more.string()) == 0);
   std::ifstream more_in(more / "results.json");
   const auto k = nlohmann::json::parse(more_in);
   for (const char* task : {"reach the blue block", "open the box"}) {

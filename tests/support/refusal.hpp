@@ -20,11 +20,4 @@ inline void check_refused(const std::string& command_line, int code, const std::
   CHECK(first_line.find(fault) != std::string::npos);
 }
 
-#ifdef VICTOR_TOYWORLD_CLI  // defined by victor_test_area for the areas that run victor-toyworld
-// check_refused for the victor-toyworld command line `args`.
-inline void refused(const std::string& args, int code, const std::string& fault) {
-  check_refused(std::string(VICTOR_TOYWORLD_CLI) + " " + args, code, fault);
-}
-#endif
-
 }  // namespace victor::test

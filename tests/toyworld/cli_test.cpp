@@ -4,30 +4,23 @@
 
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
 
 #include "dataset.hpp"
 #include "support/checkpoint_metadata.hpp"
-#include "support/refusal.hpp"
+#include "support/toyworld_cli.hpp"
 #include "victor/io/image_io.hpp"
 #include "victor/io/safetensors.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
-// The command's exit code; its standard output goes to `out`.
-int run(const std::string& args, const std::string& out = "/dev/null") {
-  const std::string cmd = std::string(VICTOR_TOYWORLD_CLI) + " " + args + " >" + out + " 2>/dev/null";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 using victor::test::refused;
+using victor::test::run_toyworld;
 // The scratch directory of this process, removed when the tests end.
 struct ScratchCleanup {
   ~ScratchCleanup() {
@@ -45,8 +38,8 @@ fs::path scratch(const std::string& name) {
 TEST_CASE("wrong arguments exit with 2, an unknown task with 1", "[toyworld][cli]") {
   refused("", 2, "usage: victor-toyworld <command>");
   refused("no-such-command", 2, "unknown command \"no-such-command\"");
-  CHECK(run("--help") == 0);
-  CHECK(run("render --help") == 0);
+  CHECK(run_toyworld("--help") == 0);
+  CHECK(run_toyworld("render --help") == 0);
   refused("render --out " + scratch("r").string(), 2, "one of --task and --motion");
   refused("render --task 'open the drawer' --out", 2, "option --out needs a value");
   refused("render --task 'open the drawer' --out x --size big", 2,
@@ -63,7 +56,7 @@ TEST_CASE("wrong arguments exit with 2, an unknown task with 1", "[toyworld][cli
 
 TEST_CASE("render writes the frames and a contact sheet", "[toyworld][cli]") {
   const fs::path out = scratch("render");
-  REQUIRE(run("render --task 'open the drawer then open the light' --size 64 --out " + out.string()) == 0);
+  REQUIRE(run_toyworld("render --task 'open the drawer then open the light' --size 64 --out " + out.string()) == 0);
   const victor::Image sheet = victor::io::load_image(out / "contact_sheet.png");
   CHECK(sheet.width >= 64 * 2);
   const victor::Image first = victor::io::load_image(out / "frame_0000.png");
@@ -72,15 +65,15 @@ TEST_CASE("render writes the frames and a contact sheet", "[toyworld][cli]") {
 
 TEST_CASE("render shows one motion from a random start", "[toyworld][cli]") {
   const fs::path out = scratch("motion");
-  REQUIRE(run("render --motion 'slide the box holder forward' --size 48 --seed 4 --out " + out.string()) == 0);
+  REQUIRE(run_toyworld("render --motion 'slide the box holder forward' --size 48 --seed 4 --out " + out.string()) == 0);
   CHECK(fs::exists(out / "contact_sheet.png"));
   CHECK(fs::exists(out / "frame_0001.png"));
 }
 
 TEST_CASE("make-dataset writes a dataset the reader opens", "[toyworld][cli]") {
   const fs::path out = scratch("data");
-  REQUIRE(run("make-dataset --per-motion 2 --per-task 1 --arbitrary 2 --per-misordered 1 --size 32 --seed 3 --out " +
-              out.string()) == 0);
+  REQUIRE(run_toyworld("make-dataset --per-motion 2 --per-task 1 --arbitrary 2 --per-misordered 1 --size 32 --seed 3 "
+                       "--out " + out.string()) == 0);
   CHECK(fs::exists(out / "manifest.json"));
   const victor::toyworld::DatasetReader r(out, victor::toyworld::Split::train);
   CHECK(r.episode_count() > 0);
@@ -93,14 +86,15 @@ TEST_CASE("make-dataset writes a dataset the reader opens", "[toyworld][cli]") {
 TEST_CASE("train-reward trains the MPE at the dataset's frame size", "[toyworld][cli]") {
   const fs::path data = scratch("size-data"), model = scratch("size-model.safetensors");
   const std::string tiny = "make-dataset --per-motion 2 --per-task 1 --arbitrary 2 --per-misordered 1 --seed 3 ";
-  REQUIRE(run(tiny + "--size 48 --out " + data.string()) == 0);
-  REQUIRE(run("train-reward --data " + data.string() + " --out " + model.string() + " --steps 2 --state-steps 2") == 0);
+  REQUIRE(run_toyworld(tiny + "--size 48 --out " + data.string()) == 0);
+  REQUIRE(run_toyworld("train-reward --data " + data.string() + " --out " + model.string() +
+                       " --steps 2 --state-steps 2") == 0);
   const auto f = victor::safetensors::open(model);
   CHECK(nlohmann::json::parse(f.metadata().at("mpe.encoder"))["input"] == 48);
-  CHECK(run("eval-reward --data " + data.string() + " --model " + model.string()) == 0);
+  CHECK(run_toyworld("eval-reward --data " + data.string() + " --model " + model.string()) == 0);
 
   const fs::path small = scratch("size-data-24"), unwritten = scratch("size-refused.safetensors");
-  REQUIRE(run(tiny + "--size 24 --out " + small.string()) == 0);
+  REQUIRE(run_toyworld(tiny + "--size 24 --out " + small.string()) == 0);
   refused("train-reward --data " + small.string() + " --out " + unwritten.string() + " --steps 2", 1,
           "frames are 24x24");
   CHECK_FALSE(fs::exists(unwritten));
@@ -112,11 +106,12 @@ TEST_CASE("train-reward trains the MPE at the dataset's frame size", "[toyworld]
 TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toyworld][cli]") {
   const fs::path data = scratch("learn-data"), model = scratch("learn-model.safetensors"),
                  report = scratch("learn-eval.json");
-  REQUIRE(run("make-dataset --per-motion 10 --per-task 10 --arbitrary 10 --per-misordered 10 --seed 5 --out " +
+  REQUIRE(run_toyworld("make-dataset --per-motion 10 --per-task 10 --arbitrary 10 --per-misordered 10 --seed 5 --out " +
               data.string()) == 0);
-  REQUIRE(run("train-reward --data " + data.string() + " --out " + model.string() + " --steps 3 --state-steps 3") == 0);
+  REQUIRE(run_toyworld("train-reward --data " + data.string() + " --out " + model.string() +
+                       " --steps 3 --state-steps 3") == 0);
   const std::string eval = "eval-reward --data " + data.string() + " --model ";
-  REQUIRE(run(eval + model.string() + " --hold-margin 6", report.string()) == 0);
+  REQUIRE(run_toyworld(eval + model.string() + " --hold-margin 6", report.string()) == 0);
   std::ifstream in(report);
   const auto j = nlohmann::json::parse(in);
   for (const char* key : {"motion_accuracy", "motion_accuracy_per_frame", "motion_accuracy_in_tasks", "motion_rejection",
@@ -158,7 +153,8 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
                                   {"end", std::vector<double>(motions, 5.0)},
                                   {"videos", std::vector<int>(motions, 9)}};
   victor::test::set_metadata(ranged, "progress_range", planted.dump());
-  REQUIRE(run(eval + ranged.string() + " --hold-margin 6 --calibrated-progress 0.8", calibrated_report.string()) == 0);
+  REQUIRE(run_toyworld(eval + ranged.string() + " --hold-margin 6 --calibrated-progress 0.8",
+                       calibrated_report.string()) == 0);
   std::ifstream calibrated_in(calibrated_report);
   const auto c = nlohmann::json::parse(calibrated_in);
   CHECK(double(c["calibrated_progress"]) == Approx(0.8));
@@ -171,18 +167,18 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   // The paper's single-frame heads train and evaluate too, here with the to-go progress anchor and the progress
   // contrast.
   const fs::path single = scratch("learn-single.safetensors"), single_report = scratch("learn-single.json");
-  REQUIRE(run("train-reward --data " + data.string() + " --out " + single.string() +
+  REQUIRE(run_toyworld("train-reward --data " + data.string() + " --out " + single.string() +
               " --steps 3 --state-steps 3 --context-lag 0 --anchor 1 --anchor-to-go --progress-contrast 1") == 0);
-  REQUIRE(run(eval + single.string(), single_report.string()) == 0);
+  REQUIRE(run_toyworld(eval + single.string(), single_report.string()) == 0);
   std::ifstream single_in(single_report);
   CHECK(nlohmann::json::parse(single_in)["context_lag"] == 0);
   const std::string train = "train-reward --data " + data.string() + " --out " + single.string();
   refused(train + " --context-lag -1", 2, "--context-lag expects");
   // The context on the motion head alone: the progress head keeps the single frame; it needs a lag.
   const fs::path motion_only = scratch("learn-motion-only.safetensors"), motion_report = scratch("learn-motion.json");
-  REQUIRE(run("train-reward --data " + data.string() + " --out " + motion_only.string() +
+  REQUIRE(run_toyworld("train-reward --data " + data.string() + " --out " + motion_only.string() +
               " --steps 3 --state-steps 3 --motion-context-only") == 0);
-  REQUIRE(run(eval + motion_only.string(), motion_report.string()) == 0);
+  REQUIRE(run_toyworld(eval + motion_only.string(), motion_report.string()) == 0);
   std::ifstream motion_in(motion_report);
   const auto motion_json = nlohmann::json::parse(motion_in);
   CHECK(int(motion_json["context_lag"]) > 0);
@@ -196,7 +192,7 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
 
   CHECK(j["in_order"] == false);  // the paper's per-frame argmax may read any candidate
   const fs::path order_report = scratch("learn-order.json");
-  REQUIRE(run(eval + model.string() + " --in-order-motions", order_report.string()) == 0);
+  REQUIRE(run_toyworld(eval + model.string() + " --in-order-motions", order_report.string()) == 0);
   std::ifstream order_in(order_report);
   const auto ordered = nlohmann::json::parse(order_in);
   CHECK(ordered["in_order"] == true);
@@ -206,7 +202,8 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   refused(eval + model.string() + " --in-order-motions --advance-progress 0.8", 1,
           "progress range: motion 0 (\"reach the open drawer holder top\") starts at");
   const fs::path barred_report = scratch("learn-barred.json");
-  REQUIRE(run(eval + ranged.string() + " --in-order-motions --advance-progress 0.8", barred_report.string()) == 0);
+  REQUIRE(run_toyworld(eval + ranged.string() + " --in-order-motions --advance-progress 0.8",
+                       barred_report.string()) == 0);
   std::ifstream barred_in(barred_report);
   const auto barred = nlohmann::json::parse(barred_in);
   CHECK(barred["advance_progress"].get<float>() == 0.8f);
@@ -214,7 +211,7 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   // --lapse-progress L: only with --advance-progress P, and below it.
   const std::string lapsing = eval + ranged.string() + " --in-order-motions --advance-progress 0.8 --lapse-progress ";
   const fs::path lapse_report = scratch("learn-lapse.json");
-  REQUIRE(run(lapsing + "0.4", lapse_report.string()) == 0);
+  REQUIRE(run_toyworld(lapsing + "0.4", lapse_report.string()) == 0);
   std::ifstream lapse_in(lapse_report);
   CHECK(nlohmann::json::parse(lapse_in)["lapse_progress"].get<float>() == 0.4f);
   refused(lapsing + "0.8", 2, "--lapse-progress expects L in (0, 0.8");
@@ -222,7 +219,7 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   refused(eval + model.string() + " --advance-progress 0.8", 2, "needs --in-order-motions");
   refused(eval + model.string() + " --in-order-motions --advance-progress 0", 2, "--advance-progress expects");
   refused(eval + model.string() + " --in-order-motions 1", 2, "unknown argument \"1\"");  // a switch takes no value
-  CHECK(run(eval + model.string() + " --split train --stickiness 0.6") == 0);
+  CHECK(run_toyworld(eval + model.string() + " --split train --stickiness 0.6") == 0);
   refused(eval + model.string() + " --split test", 2, "\"test\"");
   refused(eval + model.string() + " --stickiness 1", 2, "--stickiness");  // must lie in [0, 1)
   refused(eval + model.string() + " --lambda-c 1.5", 2, "--lambda-c");    // a confidence lies in [0, 1]
