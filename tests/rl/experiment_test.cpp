@@ -244,9 +244,11 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
            // --motion-context-only: only with a motion context, which `victor` lacks by default.
            {"--motion-context-only", "--motion-context-only needs a motion context"},
            {"--context-lag 0 --motion-context-only", "--motion-context-only needs a motion context"},
-           // --anchor-to-go: only with the progress anchor weighted.
-           {"--anchor-to-go", "--anchor-to-go sets the progress anchor's target; it needs --anchor W with W > 0"},
-           {"--anchor 0 --anchor-to-go", "it needs --anchor W"}}) {
+           // --anchor-to-go and --anchor-elapsed: one target, and only with the progress anchor weighted.
+           {"--anchor 0 --anchor-to-go",
+            "--anchor-to-go sets the progress anchor's target; it needs --anchor W with W > 0"},
+           {"--anchor 0 --anchor-elapsed", "--anchor-elapsed sets the progress anchor's target; it needs --anchor W"},
+           {"--anchor-to-go --anchor-elapsed", "--anchor-to-go and --anchor-elapsed are two targets"}}) {
     refused(run + bad, 2, fault);
   }
   refused(run + "--calibrated-progress 1 --calibrated-motions \"reach the blue block,fly\"", 1,
@@ -278,7 +280,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                           "--escape-episodes", "3", "--expert-demonstrations", "5", "--advance-progress", "0.75",
                           "--lapse-progress", "0.4",
                           "--frame-size", "96", "--context-lag", "2", "--motion-context-only",
-                          "--anchor", "2", "--anchor-to-go"},
+                          "--anchor", "2", "--anchor-elapsed"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);
   CHECK(o.experiment.ppo.lr == 1e-4);
@@ -303,7 +305,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.mpe.heads.context_lag == 2);
   CHECK(!o.zoo.mpe.heads.progress_context);  // the motion head alone reads the context
   CHECK(o.zoo.mpe.train.weights.anchor == 2);
-  CHECK(o.zoo.mpe.train.anchor_to_go);
+  CHECK(!o.zoo.mpe.train.anchor_to_go);  // the elapsed target
+  CHECK(rl::experiment_options(rl::shared_options({"--anchor", "0"}, {})).zoo.mpe.train.weights.anchor == 0);
   const rl::ExperimentOptions some = rl::experiment_options(rl::shared_options(
       {"--calibrated-progress", "1", "--calibrated-motions", "lift the grasped blue block, reach the blue block"}, {}));
   const auto schema = victor::schemas::paper_sim();
@@ -311,7 +314,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                                                                          schema->motion_index("reach the blue block")});
   const rl::ExperimentOptions paper = rl::experiment_options(rl::shared_options({}, {}));
   CHECK(paper.zoo.mpe.train.weights.progress_contrast == 0);  // the paper's L_total
-  CHECK(paper.zoo.mpe.train.weights.anchor == 0);             // without the progress anchor
+  CHECK(paper.zoo.mpe.train.weights.anchor == 1);             // but for the progress anchor
+  CHECK(paper.zoo.mpe.train.anchor_to_go);                    // to go (victor_training)
   CHECK(paper.zoo.mpe.calibrated_progress == 0);              // and WellPosedProgress{lambda_m}
   CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts
   CHECK(paper.zoo.decoys == 0);                               // and the arbitrary videos alone as l^n

@@ -188,7 +188,9 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   refused(train + " --anchor -1", 2, "--anchor expects");
   refused(train + " --anchor heavy", 2, "got \"heavy\"");
   refused(train + " --progress-contrast -2", 2, "--progress-contrast expects");
-  refused(train + " --anchor-to-go", 2, "it needs --anchor W");  // no anchor
+  refused(train + " --anchor-to-go", 2, "it needs --anchor W");  // no anchor by default
+  refused(train + " --anchor-elapsed", 2, "--anchor-elapsed sets the progress anchor's target");
+  refused(train + " --anchor 1 --anchor-to-go --anchor-elapsed", 2, "are two targets of the progress anchor");
 
   CHECK(j["in_order"] == false);  // the paper's per-frame argmax may read any candidate
   const fs::path order_report = scratch("learn-order.json");

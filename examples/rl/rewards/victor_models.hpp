@@ -45,11 +45,25 @@ inline MpeHeadConfig single_frame_heads() {
   return h;
 }
 
+// train-reward's training recipe with, beyond the paper's L_total, the progress anchor to go at weight 1
+// (MpeLossWeights::anchor, MpeTrainConfig::anchor_to_go): progress is pinned to how little of the motion remains,
+// so the same progress reads the same in every scene. Against L_total alone the 11-task success sum (3 PPO seeds)
+// was 4.86 against 3.82 on video set 0 (6 seeds), 4.36 against 2.90 on set 4, 3.77 against 2.91 on set 1 and
+// 3.11 against 1.74 on set 2, and the oracle's potential where the episodes end rose on every set (8.28 against
+// 6.88, 7.68/6.07, 7.19/6.09, 7.19/5.45; issue 5's notes). The elapsed target (--anchor-elapsed) was worse than
+// none. The comments below measured the other options on L_total alone.
+inline MpeTrainConfig victor_training() {
+  MpeTrainConfig t = tw::LearnedRewardSettings{}.mpe;
+  t.weights.anchor = 1;
+  t.anchor_to_go = true;
+  return t;
+}
+
 struct MpeSettings {
   ConvEncoderConfig encoder = tw::LearnedRewardSettings{}.encoder;
   MpeHeadConfig heads = single_frame_heads();
   HashTextEncoder text = tw::LearnedRewardSettings{}.text;
-  MpeTrainConfig train = tw::LearnedRewardSettings{}.mpe;
+  MpeTrainConfig train = victor_training();
   // The paper's per-frame argmax. With in_order (--in-order-motions) the 11-task success sum was 3.84 against the
   // argmax's 3.82 (6 PPO seeds, video set 0) and 2.52 against 2.90 (3 seeds, set 4), the oracle's potential where
   // the episodes end 6.72 against 6.88 and 5.91 against 6.07 (issue 5's notes). At twice Table 8's budget (3

@@ -121,13 +121,19 @@ inline void motion_context_options(const Args& a, MpeHeadConfig& heads) {
     throw usage_error("--motion-context-only needs a motion context: --context-lag K with K > 0");
 }
 
-// --anchor W and --anchor-to-go, for the MPE's progress anchor (MpeLossWeights::anchor, MpeTrainConfig::anchor_to_go);
-// `train` holds the command's defaults. The switch sets the anchor's target, so it needs a weight W > 0.
+// --anchor W, and --anchor-to-go or --anchor-elapsed for its target, for the MPE's progress anchor
+// (MpeLossWeights::anchor, MpeTrainConfig::anchor_to_go); `train` holds the command's defaults. A switch sets the
+// anchor's target, so it needs a weight W > 0, and the two exclude each other.
 inline void anchor_options(const Args& a, MpeTrainConfig& train) {
   train.weights.anchor = a.number<double>("--anchor", train.weights.anchor, 0, 1000);
-  train.anchor_to_go = a.flag("--anchor-to-go");
-  if (train.anchor_to_go && train.weights.anchor == 0)
-    throw usage_error("--anchor-to-go sets the progress anchor's target; it needs --anchor W with W > 0");
+  const bool to_go = a.flag("--anchor-to-go"), elapsed = a.flag("--anchor-elapsed");
+  if (to_go && elapsed)
+    throw usage_error("--anchor-to-go and --anchor-elapsed are two targets of the progress anchor; give one");
+  if (!to_go && !elapsed) return;
+  if (train.weights.anchor == 0)
+    throw usage_error(std::string(to_go ? "--anchor-to-go" : "--anchor-elapsed") +
+                      " sets the progress anchor's target; it needs --anchor W with W > 0");
+  train.anchor_to_go = to_go;
 }
 
 }  // namespace victor::toyworld::cli

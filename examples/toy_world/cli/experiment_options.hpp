@@ -30,15 +30,15 @@ inline constexpr std::array<std::string_view, 27> shared_option_names = {
     "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
     "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--context-lag", "--anchor",
     "--seed"};
-inline constexpr std::array<std::string_view, 4> shared_switch_names = {"--mpe-ensemble", "--in-order-motions",
-                                                                        "--motion-context-only", "--anchor-to-go"};
+inline constexpr std::array<std::string_view, 5> shared_switch_names = {
+    "--mpe-ensemble", "--in-order-motions", "--motion-context-only", "--anchor-to-go", "--anchor-elapsed"};
 inline constexpr std::string_view shared_options_usage =
     "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] "
     "[--expert-demonstrations N] [--ppo-lr X] "
     "[--ppo-entropy X [--ppo-entropy-final X]] [--ppo-epochs N] [--ppo-rollout N] [--ppo-minibatch N] "
     "[--per-motion N] [--handover-starts Q] [--decoys N] [--reward-steps N] "
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
-    "[--anchor W [--anchor-to-go]] "
+    "[--anchor W [--anchor-to-go | --anchor-elapsed]] "
     "[--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] "
     "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--frame-size N] "
     "[--context-lag K [--motion-context-only]] [--seed S]";
@@ -76,7 +76,7 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   o.zoo.shaping_gamma = float(a.number("--shaping-gamma", double(o.zoo.shaping_gamma), 0.5, 1.0));
   auto& weights = o.zoo.mpe.train.weights;
   weights.progress_contrast = a.number("--progress-contrast", weights.progress_contrast, 0.0, 1000.0);
-  toyworld::cli::anchor_options(a, o.zoo.mpe.train);  // L_anchor, beyond the paper's L_total: off by default
+  toyworld::cli::anchor_options(a, o.zoo.mpe.train);  // default: L_anchor to go at weight 1 (victor_training)
   auto& mpe = o.zoo.mpe;
   mpe.calibrated_progress = float(a.number("--calibrated-progress", double(mpe.calibrated_progress), 0.0, 1.0));
   if (const auto motions = a.get("--calibrated-motions")) {

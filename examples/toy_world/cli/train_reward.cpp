@@ -15,7 +15,8 @@ namespace {
 int run(const std::vector<std::string>& argv) {
   const cli::Args args(argv, {"--data", "--out", "--steps", "--state-steps", "--seed", "--resume", "--lr", "--context-lag",
                         "--anchor", "--progress-contrast"},
-                       {"--no-tcn", "--no-mcn", "--no-lfcn", "--anchor-to-go", "--motion-context-only"});
+                       {"--no-tcn", "--no-mcn", "--no-lfcn", "--anchor-to-go", "--anchor-elapsed",
+                        "--motion-context-only"});
   const std::filesystem::path data_dir = args.required("--data"), out = args.required("--out");
   LearnedRewardSettings s;
   s.mpe.steps = args.number<long>("--steps", s.mpe.steps, 1, 10'000'000);
@@ -86,7 +87,8 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(train_reward, {"train-reward", "train the MPE and the object-state classifier on motion videos",
                                        "--data DIR --out MODEL.safetensors [--steps N] [--state-steps N] [--seed S] "
-                                       "[--lr LR] [--context-lag K [--motion-context-only]] [--anchor W] "
-                                       "[--anchor-to-go] [--progress-contrast W] [--resume MODEL.safetensors] "
+                                       "[--lr LR] [--context-lag K [--motion-context-only]] "
+                                       "[--anchor W [--anchor-to-go | --anchor-elapsed]] [--progress-contrast W] "
+                                       "[--resume MODEL.safetensors] "
                                        "[--no-tcn] [--no-mcn] [--no-lfcn]",
                                        victor::toyworld::run});

@@ -20,11 +20,8 @@ namespace victor {
 // elapsed or, with MpeTrainConfig::anchor_to_go, as how little of the motion remains. L_lfcn only orders a
 // video's frames, which leaves the distance at a motion's goal free to differ from one scene to the next; the
 // anchor makes the same progress read the same everywhere. 0 keeps the paper's L_total.
-// The rl `victor` reward keeps the paper's L_total: under PPO neither target beat it reliably (issue 5's notes).
-// Re-measured with the to-go target at weight 1 (experiment --anchor 1 --anchor-to-go): the 11-task success sum
-// was 4.86 against 3.82 on video set 0 (6 PPO seeds) and 4.36 against 2.90 on set 4 (3 seeds; the demo task 0.74
-// against 0), the oracle's potential where the episodes end 8.28 against 6.88 and 7.68 against 6.07. The best
-// measured; two video sets are not yet enough to change the default.
+// The rl `victor` reward takes the to-go target at weight 1 (victor_training, with its PPO figures); the elapsed
+// target did not beat L_total under PPO (issue 5's notes).
 // Also beyond the paper, `progress_contrast` weighs L_pcn, a two-way InfoNCE on the progress embedding of the
 // triplet's latest frame k: S(p_k, l^b) against S(p_k, l^{≠b}), the negative L_mcn draws. L_lfcn orders a
 // video's frames against its own text only, so nothing keeps the goal of one motion from reading as high
