@@ -73,7 +73,7 @@ struct FilteredSelection {
         throw error("FilteredSelection: lapse_bar has " + std::to_string(lapse_bar.size()) +
                     " motions, expected advance_bar's " + std::to_string(advance_bar.size()));
       for (std::size_t b = 0; b < lapse_bar.size(); ++b)
-        if (!(lapse_bar[b] >= advance_bar[b]))  // nearer than the bar, a frame that met it would lapse too
+        if (!(lapse_bar[b] >= advance_bar[b]))  // nearer than the bar, every frame that misses the bar would lapse
           throw error("FilteredSelection: motion " + std::to_string(b) + "'s lapse_bar " +
                       std::to_string(lapse_bar[b]) + " is inside its advance_bar " + std::to_string(advance_bar[b]) +
                       ", expected a distance at or beyond it");
