@@ -168,12 +168,18 @@ inline void write_tables_markdown(const std::filesystem::path& path, const Outco
                                   int escape_episodes, int expert_demonstrations) {
   const Results& r = o.success;
   std::string md = "# Success rates (mean ± std over seeds)\n\nProduced by: `" + command + "`\n\n";
-  const std::vector<std::pair<std::string, std::string>> t1 = {
-      {"sparse", "Sparse"}, {"liv", "LIV"}, {"lorel", "LOReL"}, {"victor-task", "VICtoR (task)"}, {"victor", "**VICtoR**"},
-      {"victor-oracle", "VICtoR, oracle MPE (ceiling)"}};
-  const std::vector<std::pair<std::string, std::string>> t2 = {
-      {"sparse", "Sparse"}, {"stage", "Stage"}, {"liv", "LIV"}, {"lorel", "LOReL"}, {"victor", "**VICtoR**"},
-      {"victor-oracle", "VICtoR, oracle MPE (ceiling)"}};
+  using Rows = std::vector<std::pair<std::string, std::string>>;
+  // After the paper's rows: the halves of the ceiling (half_oracle.hpp), then the ceiling.
+  auto with_oracles = [](Rows rows) {
+    rows.insert(rows.end(), {{"victor-oracle-motion", "VICtoR, oracle motion"},
+                             {"victor-oracle-progress", "VICtoR, oracle progress"},
+                             {"victor-oracle", "VICtoR, oracle MPE (ceiling)"}});
+    return rows;
+  };
+  const Rows t1 = with_oracles({{"sparse", "Sparse"}, {"liv", "LIV"}, {"lorel", "LOReL"},
+                                {"victor-task", "VICtoR (task)"}, {"victor", "**VICtoR**"}});
+  const Rows t2 = with_oracles(
+      {{"sparse", "Sparse"}, {"stage", "Stage"}, {"liv", "LIV"}, {"lorel", "LOReL"}, {"victor", "**VICtoR**"}});
   detail::table(md, r, "Table 1: one stage, different numbers of motions", {0, 1, 2}, t1, {"Task", "#stages", "#motions"});
   detail::table(md, r, "Table 2: different numbers of stages and motions", {3, 4, 5, 6, 7, 8, 9}, t2,
                 {"Task", "#stages", "#motions"});

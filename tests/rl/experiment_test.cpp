@@ -1,8 +1,8 @@
 // Tests for `victor-toyworld experiment` and its pieces: a tiny configuration runs end to end and
 // writes results.json in the documented shape (with where the evaluation episodes end, by the reward and by the
-// oracle), the tables and valid, non-trivial PNG figures; the zoo
-// keeps the best of several MPE candidates, or averages them; bad command lines give exit code 2, an unknown task or
-// reward exit code 1, each with a message naming what it refuses.
+// oracle), the tables and valid, non-trivial PNG figures; the zoo keeps the best of several MPE candidates, or
+// averages them, and reads motion in the halves of the ceiling as victor-oracle and victor do; bad command lines
+// give exit code 2, an unknown task or reward exit code 1, each with a message naming what it refuses.
 #include <catch2/catch.hpp>
 
 #include <stb/stb_image.h>
@@ -65,7 +65,8 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   fs::remove_all(out);
   const std::string tasks = "\"reach the blue block,open the box\"";
   REQUIRE(run_toyworld("experiment --tasks " + tasks +
-                       " --rewards sparse,stage,victor,liv,lorel,victor-task,victor-oracle --seeds 2 "
+                       " --rewards sparse,stage,victor,liv,lorel,victor-task,victor-oracle,victor-oracle-motion,"
+                       "victor-oracle-progress --seeds 2 "
                        "--steps-scale 0.01 --envs 4 --eval-episodes 4 --per-motion 4 --per-task 3 --reward-steps 5 "
                        "--out " +
                        out.string()) == 0);
@@ -75,7 +76,7 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   REQUIRE(j.size() == 2);
   for (const char* task : {"reach the blue block", "open the box"}) {
     REQUIRE(j.contains(task));
-    CHECK(j[task].size() == 7);
+    CHECK(j[task].size() == 9);
     for (const auto& [reward, s] : j[task].items()) {
       REQUIRE(s["per_seed"].size() == 2);
       CHECK(s["seeds"] == nlohmann::json::array({0, 1}));
@@ -139,6 +140,8 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   CHECK(md.find("Table 2") != std::string::npos);
   CHECK(md.find("| **VICtoR** |") != std::string::npos);
   CHECK(md.find("| VICtoR, oracle MPE (ceiling) |") != std::string::npos);
+  CHECK(md.find("| VICtoR, oracle motion |") != std::string::npos);
+  CHECK(md.find("| VICtoR, oracle progress |") != std::string::npos);
   CHECK(md.find("### Where the evaluation episodes end: potential by the reward / by the oracle") != std::string::npos);
   CHECK(md.find("### Along 16 expert demonstrations per task: walls (mean depth)") != std::string::npos);
   CHECK(md.find("| victor-oracle | 0 (0.00) | 0 (0.00) |") != std::string::npos);
@@ -400,6 +403,32 @@ TEST_CASE("the zoo's ensemble averages the potentials of its MPE candidates", "[
   CHECK(apart > 1e-3);  // two different models, so their mean is neither one
 }
 
+// The halves inside the zoo's pipeline: its tiny MPE, along an expert video of a one-stage task of several motions.
+TEST_CASE("the zoo's halves of the ceiling read motion as victor-oracle and as victor do", "[experiment]") {
+  const rl::ZooSettings s = tiny_zoo();
+  const std::vector<std::string> names = {"victor", "victor-oracle", "victor-oracle-motion", "victor-oracle-progress"};
+  const rl::RewardZoo zoo(s, names, nullptr);
+  const int task = tw::task_index("move the blue block to the drawer");
+  const std::vector<std::vector<tw::World>> video = {tw::run_task(task, 3).frames};
+  std::vector<std::vector<float>> phi;
+  std::vector<std::vector<std::optional<victor::MotionId>>> reads;
+  for (const auto& name : names) {
+    const auto reward = zoo.make(name, task);
+    CHECK(reward->needs_frames() == (name != "victor-oracle"));
+    CHECK(reward->needs_motion() == (name != "victor"));
+    std::vector<std::vector<std::optional<victor::MotionId>>> r;
+    phi.push_back(rl::replay_potentials(*reward, video, task, s.frame, &r).front());
+    reads.push_back(r.front());
+  }
+  CHECK(reads[2] == reads[1]);  // oracle motion: the annotation's motion on every frame
+  CHECK(reads[3] == reads[0]);  // oracle progress: victor's motion*
+  CHECK(reads[0] != reads[1]);  // a tiny MPE misreads some motions, so the two differ
+  CHECK(phi[2] != phi[1]);      // and neither half is the ceiling, nor victor
+  CHECK(phi[3] != phi[1]);
+  CHECK(phi[2] != phi[0]);
+  CHECK(phi[3] != phi[0]);
+}
+
 // ZooSettings::frame (--frame-size): the videos are rendered, and the MPE reads them, at that size rather than 64.
 TEST_CASE("the zoo trains and reads the MPE at its frame size", "[experiment]") {
   const int task = tw::task_index("pick the blue block");
@@ -615,7 +644,7 @@ TEST_CASE("the Table 8 budgets and the reward names are those of the paper", "[e
   CHECK(rl::table8_budget(tw::task_index("reach the blue block")) == 30000);
   CHECK(rl::table8_budget(tw::task_index("open the box then open the light then open the drawer then reach the blue block")) == 500000);
   CHECK_THROWS_AS(rl::table8_budget(11), victor::schema_error);
-  CHECK(rl::reward_names().size() == 9);
+  CHECK(rl::reward_names().size() == 11);
 }
 
 TEST_CASE("the stage reward's potential rises stage by stage along an expert video", "[experiment]") {

@@ -1,10 +1,12 @@
 // The VICtoR reward functions of the experiments: the Stage baseline, the full model (MPE trained on
 // motion-level videos only, §4.3) with its Table 3 ablations, `victor-task` (the same MPE objective
-// on whole-task videos, §5.1 baseline 5) and `victor-oracle` (a perfect MPE, the ceiling). Stages
-// come from ground-truth object states, as the paper's policy training uses a ground-truth detector (§5.1).
+// on whole-task videos, §5.1 baseline 5), `victor-oracle` (a perfect MPE, the ceiling) and the two halves
+// between them, `victor-oracle-motion` and `victor-oracle-progress`. Stages come from ground-truth object states,
+// as the paper's policy training uses a ground-truth detector (§5.1).
 #pragma once
 
 #include <algorithm>
+#include <limits>
 #include <memory>
 #include <span>
 #include <string>
@@ -12,6 +14,7 @@
 #include <unistd.h>
 #include <vector>
 
+#include "half_oracle.hpp"
 #include "learned_reward.hpp"
 #include "shaping.hpp"
 #include "victor/encoders/hash_text_encoder.hpp"
@@ -159,31 +162,50 @@ inline Matrix task_text_table(const HashTextEncoder& text) {
   return out;
 }
 
+// How a `victor` pipeline reads its MPE: learned whole (`victor` and its ablations), or with one head's reading
+// taken from the annotation (half_oracle.hpp): `victor-oracle-motion` and `victor-oracle-progress`.
+enum class MpeReading { learned, oracle_motion, oracle_progress };
+
 // The VICtoR pipeline for one task: ground-truth states -> ExactMatch stage -> the learned MPE, its progress read
 // through `progress` -> Potential.
-template <class Potential, class Progress>
+template <class Potential, MpeReading Reading, class Progress>
 std::shared_ptr<RewardFunction> victor_pipeline(const TrainedMpe& mpe, const MpeSettings& s, Progress progress,
                                                 int task, float gamma) {
-  using Evaluator = VictorEvaluator<Progress>;
-  using Model = RewardModel<GroundTruthStates, ExactMatch, Evaluator, Potential>;
-  Evaluator evaluator(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, std::move(progress), s.lambda_c,
-                      with_advance_bars(s.selection, mpe.range, s.advance_progress, s.lapse_progress));
-  return std::make_shared<ModelReward<Model>>(
-      Model(GroundTruthStates{}, ExactMatch{}, std::move(evaluator), Potential{}, gamma), toy_task_knowledge(task),
-      ObservationNeeds{.frames = true});
+  auto reward = [&]<class Evaluator>(Evaluator evaluator) -> std::shared_ptr<RewardFunction> {
+    using Model = RewardModel<GroundTruthStates, ExactMatch, Evaluator, Potential>;
+    return std::make_shared<ModelReward<Model>>(
+        Model(GroundTruthStates{}, ExactMatch{}, std::move(evaluator), Potential{}, gamma), toy_task_knowledge(task),
+        ObservationNeeds{.frames = true, .motion = Reading != MpeReading::learned});
+  };
+  if constexpr (Reading == MpeReading::oracle_motion) {
+    // The given motion's progress on every frame (lambda_c below any confidence): the annotation's confidence
+    // stands, and motion*'s selection rule has nothing to choose.
+    using Learned = MotionProgressEvaluator<VictorMpe, HashTextEncoder, NegativeL2, WellPosedConfidence, Progress,
+                                            GivenSelection>;
+    Learned learned(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, std::move(progress),
+                    -std::numeric_limits<float>::infinity());
+    return reward(HalfOracleEvaluator<OracleHalf::motion, Learned>(std::move(learned)));
+  } else {
+    using Learned = VictorEvaluator<Progress>;
+    Learned learned(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, std::move(progress), s.lambda_c,
+                    with_advance_bars(s.selection, mpe.range, s.advance_progress, s.lapse_progress));
+    if constexpr (Reading == MpeReading::learned) return reward(std::move(learned));
+    else return reward(HalfOracleEvaluator<OracleHalf::progress, Learned>(std::move(learned)));
+  }
 }
 
 // The learned MPE read with the paper's WellPosedProgress{lambda_m}, or each motion (or each of
 // MpeSettings::calibrated_motions) on its own range.
-template <class Potential>
+template <class Potential, MpeReading Reading = MpeReading::learned>
 std::shared_ptr<RewardFunction> victor_reward(const TrainedMpe& mpe, const MpeSettings& s, int task, float gamma) {
   const WellPosedProgress paper{mpe.lambda_m};
   // The range read by the bars and by CalibratedProgress, checked here where the schema can name its motions.
   if (s.advance_progress != 0 || s.calibrated_progress != 0)
     check_progress_range(mpe.range, "victor: the MPE's progress range", schemas::paper_sim()->motions);
-  if (s.calibrated_progress == 0) return victor_pipeline<Potential>(mpe, s, paper, task, gamma);
+  if (s.calibrated_progress == 0) return victor_pipeline<Potential, Reading>(mpe, s, paper, task, gamma);
   CalibratedProgress calibrated(mpe.range, s.calibrated_progress);
-  if (s.calibrated_motions.empty()) return victor_pipeline<Potential>(mpe, s, std::move(calibrated), task, gamma);
+  if (s.calibrated_motions.empty())
+    return victor_pipeline<Potential, Reading>(mpe, s, std::move(calibrated), task, gamma);
   std::vector<bool> chosen(calibrated.motions());
   for (MotionId b : s.calibrated_motions) {
     if (b < 0 || std::size_t(b) >= chosen.size())
@@ -191,17 +213,17 @@ std::shared_ptr<RewardFunction> victor_reward(const TrainedMpe& mpe, const MpeSe
                         std::to_string(chosen.size()) + " motions of the MPE");
     chosen[std::size_t(b)] = true;
   }
-  return victor_pipeline<Potential>(mpe, s, SelectedProgress(std::move(calibrated), paper, std::move(chosen)), task,
-                                    gamma);
+  return victor_pipeline<Potential, Reading>(mpe, s, SelectedProgress(std::move(calibrated), paper, std::move(chosen)),
+                                             task, gamma);
 }
 
 // The same pipeline over several MPEs: one reward model each, their potentials averaged (MpeSettings::ensemble).
-template <class Potential>
+template <class Potential, MpeReading Reading = MpeReading::learned>
 std::shared_ptr<RewardFunction> victor_reward(std::span<const TrainedMpe> mpes, const MpeSettings& s, int task,
                                               float gamma) {
-  if (mpes.size() == 1) return victor_reward<Potential>(mpes.front(), s, task, gamma);
+  if (mpes.size() == 1) return victor_reward<Potential, Reading>(mpes.front(), s, task, gamma);
   std::vector<std::shared_ptr<RewardFunction>> members;
-  for (const TrainedMpe& mpe : mpes) members.push_back(victor_reward<Potential>(mpe, s, task, gamma));
+  for (const TrainedMpe& mpe : mpes) members.push_back(victor_reward<Potential, Reading>(mpe, s, task, gamma));
   return std::make_shared<MeanReward>(std::move(members));
 }
 

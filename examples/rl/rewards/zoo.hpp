@@ -23,11 +23,11 @@
 
 namespace victor::rl {
 
-// Every name `experiment --rewards` accepts, in the order of the paper's tables, then the ceiling.
+// Every name `experiment --rewards` accepts, in the order of the paper's tables, then the ceiling and its halves.
 inline const std::vector<std::string>& reward_names() {
-  static const std::vector<std::string> names = {"sparse",       "stage",  "liv",          "lorel",
-                                                 "victor-task",  "victor", "victor-stage", "victor-stage-motion",
-                                                 "victor-oracle"};
+  static const std::vector<std::string> names = {
+      "sparse", "stage", "liv", "lorel", "victor-task", "victor", "victor-stage", "victor-stage-motion",
+      "victor-oracle", "victor-oracle-motion", "victor-oracle-progress"};
   return names;
 }
 
@@ -83,7 +83,8 @@ class RewardZoo {
   RewardZoo(const ZooSettings& s, const std::vector<std::string>& names, std::ostream* log) : settings_(s) {
     check_reward_names(names);
     auto wants = [&](const std::string& n) { return std::find(names.begin(), names.end(), n) != names.end(); };
-    const bool victor = wants("victor") || wants("victor-stage") || wants("victor-stage-motion");
+    const bool victor = wants("victor") || wants("victor-stage") || wants("victor-stage-motion") ||
+                        wants("victor-oracle-motion") || wants("victor-oracle-progress");
     const bool tasks = wants("liv") || wants("lorel") || wants("victor-task");
     if (victor) {
       say(log, "making motion-level videos (" + std::to_string(s.per_motion) + " per motion) ...");
@@ -131,6 +132,10 @@ class RewardZoo {
     if (name == "victor") return victor_reward<Hierarchical>(victor_mpes(name), settings_.mpe, task, gamma);
     if (name == "victor-stage") return victor_reward<StageOnly>(victor_mpes(name), settings_.mpe, task, gamma);
     if (name == "victor-stage-motion") return victor_reward<StageMotion>(victor_mpes(name), settings_.mpe, task, gamma);
+    if (name == "victor-oracle-motion")
+      return victor_reward<Hierarchical, MpeReading::oracle_motion>(victor_mpes(name), settings_.mpe, task, gamma);
+    if (name == "victor-oracle-progress")
+      return victor_reward<Hierarchical, MpeReading::oracle_progress>(victor_mpes(name), settings_.mpe, task, gamma);
     std::shared_ptr<ShapedPotential> r;
     if (name == "victor-task") r = std::make_shared<TaskMpeReward>(need(task_mpe_, name), settings_.mpe.text, task);
     else if (name == "liv") r = std::make_shared<LivReward>(need(liv_, name), settings_.liv.text, task);
