@@ -41,9 +41,9 @@ enum class OracleHalf {
 // A MotionEvaluator over a learned one (MotionProgressEvaluator) and the annotation. With OracleHalf::motion the
 // learned evaluator's Selection must be GivenSelection, and its lambda_c below every confidence, so that it reads
 // the progress of whatever motion it is given; the oracle's confidence stands. With OracleHalf::progress motion*
-// is the learned one, and its progress is what the annotation says of that motion: 1 for a motion before the
-// annotated one (done, as the hierarchical potential counts it), the annotated progress at it, 0 past it or
-// where the annotation names no candidate of the stage.
+// is the learned one (the stage's first on an unconfident frame, §4.3), and its progress is what the annotation
+// says of that motion: 1 for a motion before the annotated one (done, as the hierarchical potential counts it),
+// the annotated progress at it, 0 past it or where the annotation names no candidate of the stage.
 template <OracleHalf Half, class Learned>
 class HalfOracleEvaluator {
  public:
