@@ -3,13 +3,16 @@
 
 #include <stb/stb_image.h>
 
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <string>
 
 #include "plot/line_chart.hpp"
+#include "rewards/zoo.hpp"
 
 namespace plot = victor::rl::plot;
+namespace rl = victor::rl;
 
 namespace {
 
@@ -96,4 +99,21 @@ TEST_CASE("empty and degenerate charts still draw", "[plot]") {
 TEST_CASE("an unwritable path or a bad size gives a clear victor::error", "[plot]") {
   CHECK_THROWS_AS(plot::write_chart_png("/nonexistent-dir/x.png", plot::Chart{}, 100, 100), victor::io_error);
   CHECK_THROWS_AS(plot::Canvas(0, 10), victor::shape_error);
+}
+
+// The experiment names 11 rewards; each draws in a colour of its own, none near another or the white background.
+TEST_CASE("the palette's colours are distinct for every reward of the experiment", "[plot]") {
+  const std::size_t rewards = rl::reward_names().size();
+  REQUIRE(plot::palette_size >= rewards);
+  auto distance = [](plot::Color a, plot::Color b) {
+    return std::abs(a.r - b.r) + std::abs(a.g - b.g) + std::abs(a.b - b.b);
+  };
+  for (std::size_t i = 0; i < rewards; ++i) {
+    CHECK(distance(plot::palette(i), plot::white) > 0.3f);
+    for (std::size_t j = 0; j < i; ++j) {
+      INFO(i << " and " << j);
+      CHECK(distance(plot::palette(i), plot::palette(j)) > 0.3f);
+    }
+  }
+  CHECK(distance(plot::palette(plot::palette_size), plot::palette(0)) == 0);  // then it wraps round
 }

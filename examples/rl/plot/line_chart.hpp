@@ -15,12 +15,14 @@
 
 namespace victor::rl::plot {
 
-// A colour-blind-friendly categorical palette (the Okabe–Ito colours).
+// A colour-blind-friendly categorical palette: the eight Okabe–Ito colours, then four of Paul Tol's schemes
+// (indigo, olive, wine, green), so that the experiment's 11 rewards draw in 11 colours.
+inline constexpr std::size_t palette_size = 12;
 inline Color palette(std::size_t i) {
-  static constexpr std::array<Color, 8> colours = {{{0.00f, 0.45f, 0.70f}, {0.84f, 0.37f, 0.00f},
-                                                    {0.00f, 0.62f, 0.45f}, {0.80f, 0.47f, 0.65f},
-                                                    {0.90f, 0.62f, 0.00f}, {0.34f, 0.71f, 0.91f},
-                                                    {0.10f, 0.10f, 0.10f}, {0.94f, 0.89f, 0.26f}}};
+  static constexpr std::array<Color, palette_size> colours = {
+      {{0.00f, 0.45f, 0.70f}, {0.84f, 0.37f, 0.00f}, {0.00f, 0.62f, 0.45f}, {0.80f, 0.47f, 0.65f},
+       {0.90f, 0.62f, 0.00f}, {0.34f, 0.71f, 0.91f}, {0.10f, 0.10f, 0.10f}, {0.94f, 0.89f, 0.26f},
+       {0.20f, 0.13f, 0.53f}, {0.60f, 0.60f, 0.20f}, {0.53f, 0.13f, 0.33f}, {0.07f, 0.47f, 0.20f}}};
   return colours[i % colours.size()];
 }
 
