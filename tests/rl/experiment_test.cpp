@@ -1,7 +1,8 @@
 // Tests for `victor-toyworld experiment` and its pieces: a tiny configuration runs end to end and
 // writes results.json in the documented shape (with where the evaluation episodes end, by the reward and by the
 // oracle), the tables and valid, non-trivial PNG figures; the zoo keeps the best of several MPE candidates, or
-// averages them, and reads motion in the halves of the ceiling as victor-oracle and victor do; bad command lines
+// averages them, reads motion in the halves of the ceiling as victor-oracle and victor do, and with held progress
+// never reads less progress than the paper's per-frame reading; bad command lines
 // give exit code 2, an unknown task or reward exit code 1, each with a message naming what it refuses.
 #include <catch2/catch.hpp>
 
@@ -251,7 +252,11 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
            {"--anchor 0 --anchor-to-go",
             "--anchor-to-go sets the progress anchor's target; it needs --anchor W with W > 0"},
            {"--anchor 0 --anchor-elapsed", "--anchor-elapsed sets the progress anchor's target; it needs --anchor W"},
-           {"--anchor-to-go --anchor-elapsed", "--anchor-to-go and --anchor-elapsed are two targets"}}) {
+           {"--anchor-to-go --anchor-elapsed", "--anchor-to-go and --anchor-elapsed are two targets"},
+           // --progress-ema and --held-progress: one memory, the average's weight in [0, 0.99].
+           {"--progress-ema 1", "--progress-ema expects a number in [0, 0.99], got \"1\""},
+           {"--progress-ema -0.1", "--progress-ema expects"},
+           {"--progress-ema 0.5 --held-progress", "--progress-ema and --held-progress are two memories"}}) {
     refused(run + bad, 2, fault);
   }
   refused(run + "--calibrated-progress 1 --calibrated-motions \"reach the blue block,fly\"", 1,
@@ -283,7 +288,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                           "--escape-episodes", "3", "--expert-demonstrations", "5", "--advance-progress", "0.75",
                           "--lapse-progress", "0.4",
                           "--frame-size", "96", "--context-lag", "2", "--motion-context-only",
-                          "--anchor", "2", "--anchor-elapsed"},
+                          "--anchor", "2", "--anchor-elapsed", "--progress-ema", "0.75"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);
   CHECK(o.experiment.ppo.lr == 1e-4);
@@ -309,6 +314,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(!o.zoo.mpe.heads.progress_context);  // the motion head alone reads the context
   CHECK(o.zoo.mpe.train.weights.anchor == 2);
   CHECK(!o.zoo.mpe.train.anchor_to_go);  // the elapsed target
+  CHECK(o.zoo.mpe.progress_memory.ema == 0.75f);
+  CHECK(rl::experiment_options(rl::shared_options({"--held-progress"}, {})).zoo.mpe.progress_memory.held);
   CHECK(rl::experiment_options(rl::shared_options({"--anchor", "0"}, {})).zoo.mpe.train.weights.anchor == 0);
   const rl::ExperimentOptions some = rl::experiment_options(rl::shared_options(
       {"--calibrated-progress", "1", "--calibrated-motions", "lift the grasped blue block, reach the blue block"}, {}));
@@ -328,6 +335,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.frame == 64);
   CHECK(paper.zoo.mpe.encoder.input == 64);
   CHECK(paper.zoo.mpe.heads.context_lag == 0);  // the paper's single-frame heads
+  CHECK(!paper.zoo.mpe.progress_memory.active());  // and each frame's progress on its own
   CHECK(paper.experiment.ppo.lr == 3e-3);                       // Table 12's learning rate
   CHECK(paper.experiment.ppo.epochs == rl::PpoConfig{}.epochs);  // and PpoConfig's own defaults
   CHECK(paper.experiment.ppo.entropy == 0.03);                  // but for a larger entropy bonus
@@ -427,6 +435,28 @@ TEST_CASE("the zoo's halves of the ceiling read motion as victor-oracle and as v
   CHECK(phi[3] != phi[1]);
   CHECK(phi[2] != phi[0]);
   CHECK(phi[3] != phi[0]);
+}
+
+// MpeSettings::progress_memory (--held-progress): the same MPE, the same motion*, and progress once read is kept
+// within it, so the potential is nowhere below the paper's per-frame reading and above it where progress fell.
+TEST_CASE("the zoo's victor with held progress reads the paper's motion* and never less progress", "[experiment]") {
+  rl::ZooSettings s = tiny_zoo();
+  const rl::RewardZoo paper(s, {"victor"}, nullptr);
+  s.mpe.progress_memory.held = true;
+  const rl::RewardZoo held(s, {"victor"}, nullptr);
+  const int task = tw::task_index("move the blue block to the drawer");
+  const std::vector<std::vector<tw::World>> video = {tw::run_task(task, 3).frames};
+  std::vector<std::vector<std::optional<victor::MotionId>>> paper_reads, held_reads;
+  const auto phi = rl::replay_potentials(*paper.make("victor", task), video, task, s.frame, &paper_reads).front();
+  const auto kept = rl::replay_potentials(*held.make("victor", task), video, task, s.frame, &held_reads).front();
+  CHECK(held_reads == paper_reads);
+  REQUIRE(kept.size() == phi.size());
+  int above = 0;
+  for (std::size_t t = 0; t < phi.size(); ++t) {
+    CHECK(kept[t] >= phi[t] - 1e-6f);
+    above += kept[t] > phi[t] + 1e-6f;
+  }
+  CHECK(above > 0);  // a tiny MPE's progress falls within a motion*, and the memory keeps it
 }
 
 // ZooSettings::frame (--frame-size): the videos are rendered, and the MPE reads them, at that size rather than 64.

@@ -16,6 +16,7 @@
 
 #include "half_oracle.hpp"
 #include "learned_reward.hpp"
+#include "progress_memory.hpp"
 #include "shaping.hpp"
 #include "victor/encoders/hash_text_encoder.hpp"
 #include "victor/knowledge/decomposer.hpp"
@@ -106,6 +107,12 @@ struct MpeSettings {
   // Off: at 0.5 with the bar at 0.8, video set 4 (3 PPO seeds) summed 2.63 against the sticky bar's 2.21 and the
   // argmax's 2.90, the oracle's end potential 6.39 against 5.64 and 6.07: within noise (issue 5's notes).
   float lapse_progress = 0;
+  // How `victor` and its ablations read progress across an environment's frames in one motion* (progress_memory.hpp):
+  // each frame on its own by default, as the paper does. Off: the 11-task success sum (3 PPO seeds, video set 0)
+  // fell from 4.41 to 2.52 held (--held-progress) and to 3.43 with the moving average at 0.5 (--progress-ema 0.5).
+  // Held, the policies of "open the box" ended where the reward read 0.41 and the oracle 0.31: they found the
+  // frames whose progress spikes, and the memory kept them (issue 5's notes).
+  ProgressMemory progress_memory;
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
 
@@ -189,8 +196,13 @@ std::shared_ptr<RewardFunction> victor_pipeline(const TrainedMpe& mpe, const Mpe
     using Learned = VictorEvaluator<Progress>;
     Learned learned(mpe.model, s.text, NegativeL2{}, WellPosedConfidence{}, std::move(progress), s.lambda_c,
                     with_advance_bars(s.selection, mpe.range, s.advance_progress, s.lapse_progress));
-    if constexpr (Reading == MpeReading::learned) return reward(std::move(learned));
-    else return reward(HalfOracleEvaluator<OracleHalf::progress, Learned>(std::move(learned)));
+    if constexpr (Reading == MpeReading::learned) {
+      if (s.progress_memory.active())
+        return reward(RememberedProgressEvaluator<Learned>(std::move(learned), s.progress_memory));
+      return reward(std::move(learned));
+    } else {
+      return reward(HalfOracleEvaluator<OracleHalf::progress, Learned>(std::move(learned)));
+    }
   }
 }
 

@@ -22,16 +22,17 @@ struct ExperimentOptions {
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
 // options joined with these (shared_options), so that none can be missing from one command's list. The number of
 // task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
-inline constexpr std::array<std::string_view, 27> shared_option_names = {
+inline constexpr std::array<std::string_view, 28> shared_option_names = {
     "--steps-scale",       "--threads",           "--envs",               "--eval-episodes", "--escape-episodes",
     "--expert-demonstrations",
     "--ppo-lr",            "--ppo-entropy",       "--ppo-entropy-final",  "--ppo-epochs",    "--ppo-rollout",
     "--ppo-minibatch",     "--per-motion",        "--handover-starts",    "--decoys",        "--reward-steps",
     "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
     "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--context-lag", "--anchor",
-    "--seed"};
-inline constexpr std::array<std::string_view, 5> shared_switch_names = {
-    "--mpe-ensemble", "--in-order-motions", "--motion-context-only", "--anchor-to-go", "--anchor-elapsed"};
+    "--progress-ema", "--seed"};
+inline constexpr std::array<std::string_view, 6> shared_switch_names = {
+    "--mpe-ensemble", "--in-order-motions", "--motion-context-only", "--anchor-to-go", "--anchor-elapsed",
+    "--held-progress"};
 inline constexpr std::string_view shared_options_usage =
     "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] "
     "[--expert-demonstrations N] [--ppo-lr X] "
@@ -41,7 +42,7 @@ inline constexpr std::string_view shared_options_usage =
     "[--anchor W [--anchor-to-go | --anchor-elapsed]] "
     "[--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] "
     "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--frame-size N] "
-    "[--context-lag K [--motion-context-only]] [--seed S]";
+    "[--context-lag K [--motion-context-only]] [--progress-ema A | --held-progress] [--seed S]";
 
 // Parses a command line of the command's `own` options and the shared ones.
 inline toyworld::cli::Args shared_options(const std::vector<std::string>& argv, std::vector<std::string_view> own) {
@@ -90,6 +91,10 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   mpe.selection.in_order = a.flag("--in-order-motions");
   mpe.advance_progress = toyworld::cli::advance_progress_option(a, mpe.selection.in_order);
   mpe.lapse_progress = toyworld::cli::lapse_progress_option(a, mpe.advance_progress);
+  mpe.progress_memory.ema = float(a.number("--progress-ema", 0.0, 0.0, 0.99));
+  mpe.progress_memory.held = a.flag("--held-progress");
+  if (mpe.progress_memory.held && mpe.progress_memory.ema != 0)
+    throw toyworld::cli::usage_error("--progress-ema and --held-progress are two memories of progress; give one");
   toyworld::cli::motion_context_options(a, mpe.heads);  // default: the single frame (single_frame_heads)
   // The videos and the environments' frames are rendered at N x N, and the MPE reads them at that size.
   o.zoo.frame = mpe.encoder.input = a.number("--frame-size", o.zoo.frame, toyworld::smallest_mpe_frame,
