@@ -324,7 +324,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                                                                          schema->motion_index("reach the blue block")});
   const rl::ExperimentOptions paper = rl::experiment_options(rl::shared_options({}, {}));
   CHECK(paper.zoo.mpe.train.weights.progress_contrast == 0);  // the paper's L_total
-  CHECK(paper.zoo.mpe.train.weights.anchor == 1);             // but for the progress anchor
+  CHECK(paper.zoo.mpe.train.weights.anchor == 4);             // but for the progress anchor
   CHECK(paper.zoo.mpe.train.anchor_to_go);                    // to go (victor_training)
   CHECK(paper.zoo.mpe.calibrated_progress == 0);              // and WellPosedProgress{lambda_m}
   CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts

@@ -7,10 +7,8 @@
 #include <vector>
 
 #include "rewards/progress_memory.hpp"
-#include "rewards/victor_models.hpp"
 
 namespace rl = victor::rl;
-namespace tw = victor::toyworld;
 using victor::MotionEstimate;
 using victor::Observation;
 using victor::StageIndex;

@@ -49,16 +49,17 @@ inline MpeHeadConfig single_frame_heads() {
   return h;
 }
 
-// train-reward's training recipe with, beyond the paper's L_total, the progress anchor to go at weight 1
+// train-reward's training recipe with, beyond the paper's L_total, the progress anchor to go at weight 4
 // (MpeLossWeights::anchor, MpeTrainConfig::anchor_to_go): progress is pinned to how little of the motion remains,
-// so the same progress reads the same in every scene. Against L_total alone the 11-task success sum (3 PPO seeds)
-// was 4.86 against 3.82 on video set 0 (6 seeds), 4.36 against 2.90 on set 4, 3.77 against 2.91 on set 1 and
-// 3.11 against 1.74 on set 2, and the oracle's potential where the episodes end rose on every set (8.28 against
-// 6.88, 7.68/6.07, 7.19/6.09, 7.19/5.45; issue 5's notes). The elapsed target (--anchor-elapsed) was worse than
-// none. The comments below measured the other options on L_total alone.
+// so the same progress reads the same in every scene. Against L_total alone, weight 1 raised the 11-task success
+// sum (3 PPO seeds) from 3.82 to 4.86 on video set 0 (6 seeds), 2.90 to 4.36 on set 4, 2.91 to 3.77 on set 1 and
+// 1.74 to 3.11 on set 2; weight 4 raised it again, from 4.41 to 5.42 on set 0 and from 4.36 to 5.34 on set 4, the
+// tasks of 3 motions or more the most (on set 0 from 1.17 to 3.43 over those 7), though the short tasks lost
+// seeds (issue 5's notes). The elapsed target (--anchor-elapsed) was worse than none. The comments below measured
+// the other options on L_total alone.
 inline MpeTrainConfig victor_training() {
   MpeTrainConfig t = tw::LearnedRewardSettings{}.mpe;
-  t.weights.anchor = 1;
+  t.weights.anchor = 4;
   t.anchor_to_go = true;
   return t;
 }

@@ -77,7 +77,7 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   o.zoo.shaping_gamma = float(a.number("--shaping-gamma", double(o.zoo.shaping_gamma), 0.5, 1.0));
   auto& weights = o.zoo.mpe.train.weights;
   weights.progress_contrast = a.number("--progress-contrast", weights.progress_contrast, 0.0, 1000.0);
-  toyworld::cli::anchor_options(a, o.zoo.mpe.train);  // default: L_anchor to go at weight 1 (victor_training)
+  toyworld::cli::anchor_options(a, o.zoo.mpe.train);  // default: L_anchor to go at weight 4 (victor_training)
   auto& mpe = o.zoo.mpe;
   mpe.calibrated_progress = float(a.number("--calibrated-progress", double(mpe.calibrated_progress), 0.0, 1.0));
   if (const auto motions = a.get("--calibrated-motions")) {

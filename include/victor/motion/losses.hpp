@@ -20,7 +20,7 @@ namespace victor {
 // elapsed or, with MpeTrainConfig::anchor_to_go, as how little of the motion remains. L_lfcn only orders a
 // video's frames, which leaves the distance at a motion's goal free to differ from one scene to the next; the
 // anchor makes the same progress read the same everywhere. 0 keeps the paper's L_total.
-// The rl `victor` reward takes the to-go target at weight 1 (victor_training, with its PPO figures); the elapsed
+// The rl `victor` reward takes the to-go target at weight 4 (victor_training, with its PPO figures); the elapsed
 // target did not beat L_total under PPO (issue 5's notes).
 // Also beyond the paper, `progress_contrast` weighs L_pcn, a two-way InfoNCE on the progress embedding of the
 // triplet's latest frame k: S(p_k, l^b) against S(p_k, l^{≠b}), the negative L_mcn draws. L_lfcn orders a
