@@ -100,22 +100,56 @@ TEST_CASE("train-reward trains the MPE at the dataset's frame size", "[toyworld]
   CHECK_FALSE(fs::exists(unwritten));
 }
 
-// The learned reward's two commands on a dataset with one validation episode of each kind (episode i
-// is validation when i % 10 == 9): train-reward writes a model eval-reward reads, and eval-reward
-// prints every documented metric in its range. Bad models and options are refused by name.
+// The learned reward's two commands share a dataset with one validation episode of each kind (episode i is
+// validation when i % 10 == 9) and a model trained on it for three steps, made once per test process; the
+// cases below split their readings so that none runs long under the sanitizers.
+namespace {
+struct TinyLearned {
+  fs::path data, model;
+};
+const TinyLearned& tiny_learned() {
+  static const TinyLearned made = [] {
+    const TinyLearned t{scratch("learn-data"), scratch("learn-model.safetensors")};
+    REQUIRE(run_toyworld("make-dataset --per-motion 10 --per-task 10 --arbitrary 10 --per-misordered 10 --seed 5 "
+                         "--out " + t.data.string()) == 0);
+    REQUIRE(run_toyworld("train-reward --data " + t.data.string() + " --out " + t.model.string() +
+                         " --steps 3 --state-steps 3") == 0);
+    return t;
+  }();
+  return made;
+}
+
+// The eval-reward command line on the tiny dataset, up to its model.
+std::string eval_command() { return "eval-reward --data " + tiny_learned().data.string() + " --model "; }
+
+// eval-reward's report (its standard output) on `model` with `options`; the command must succeed.
+nlohmann::json evaluated(const fs::path& model, const std::string& options) {
+  const auto r = victor::test::run_shell(victor::test::toyworld_command(eval_command() + model.string() + options));
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  return nlohmann::json::parse(r.out);
+}
+
+// The tiny model with a progress range planted where every motion closes from distance 20 to 5: three training
+// steps leave its own range ill-posed (each motion ends about where it starts).
+fs::path ranged_model() {
+  const fs::path ranged = scratch("learn-ranged.safetensors");
+  if (fs::exists(ranged)) return ranged;
+  fs::copy_file(tiny_learned().model, ranged);
+  const std::size_t motions = evaluated(tiny_learned().model, "")["progress_range"].size();
+  const nlohmann::json planted = {{"start", std::vector<double>(motions, 20.0)},
+                                  {"end", std::vector<double>(motions, 5.0)},
+                                  {"videos", std::vector<int>(motions, 9)}};
+  victor::test::set_metadata(ranged, "progress_range", planted.dump());
+  return ranged;
+}
+}  // namespace
+
+// train-reward writes a model eval-reward reads, and eval-reward prints every documented metric in its range.
 TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toyworld][cli]") {
-  const fs::path data = scratch("learn-data"), model = scratch("learn-model.safetensors"),
-                 report = scratch("learn-eval.json");
-  REQUIRE(run_toyworld("make-dataset --per-motion 10 --per-task 10 --arbitrary 10 --per-misordered 10 --seed 5 --out " +
-              data.string()) == 0);
-  REQUIRE(run_toyworld("train-reward --data " + data.string() + " --out " + model.string() +
-                       " --steps 3 --state-steps 3") == 0);
-  const std::string eval = "eval-reward --data " + data.string() + " --model ";
-  REQUIRE(run_toyworld(eval + model.string() + " --hold-margin 6", report.string()) == 0);
-  std::ifstream in(report);
-  const auto j = nlohmann::json::parse(in);
-  for (const char* key : {"motion_accuracy", "motion_accuracy_per_frame", "motion_accuracy_in_tasks", "motion_rejection",
-                          "arbitrary_rejection", "state_accuracy", "potential_spearman_median"}) {
+  const auto j = evaluated(tiny_learned().model, " --hold-margin 6");
+  for (const char* key : {"motion_accuracy", "motion_accuracy_per_frame", "motion_accuracy_in_tasks",
+                          "motion_rejection", "arbitrary_rejection", "state_accuracy", "potential_spearman_median"}) {
     INFO(key);
     REQUIRE(j.contains(key));
     CHECK(double(j[key]) >= (std::string(key) == "potential_spearman_median" ? -1.0 : 0.0));
@@ -126,7 +160,10 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   CHECK(int(j["motion_frames"]) > 0);
   CHECK(j["split"] == "validation");
   for (const auto& m : j["state_hold_margins"]) CHECK(double(m) == 6.0);  // --hold-margin overrides the tuned ones
-  CHECK(int(j["context_lag"]) > 0);  // the toy world's default heads see a motion context
+  CHECK(int(j["context_lag"]) > 0);      // the toy world's default heads see a motion context ...
+  CHECK(j["progress_context"] == true);  // ... on both heads
+  CHECK(j["in_order"] == false);         // the paper's per-frame argmax may read any candidate
+  CHECK(j["calibrated_progress"] == 0.0);  // the paper's reading of progress
   // train-reward chooses lambda_m from its model's progress range (choose_lambda_m), not Table 14's 36.
   CHECK(double(j["lambda_m"]) > 0);
   CHECK(double(j["lambda_m"]) != Approx(36.0));
@@ -140,50 +177,42 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
     widest = std::max(widest, double(r["start"]));
   }
   CHECK(float(widest) == Approx(double(j["lambda_m"])));
-  // Progress read on each motion's range instead (CalibratedProgress). Three training steps leave the range
-  // ill-posed (each motion ends about where it starts), which is refused; one planted where every motion closes
-  // from distance 20 to 5 is read, and changes phi along the task videos but not the motion or the stage.
-  CHECK(j["calibrated_progress"] == 0.0);  // the paper's reading
-  refused(eval + model.string() + " --calibrated-progress 0.8", 1,
+  CHECK(run_toyworld(eval_command() + tiny_learned().model.string() + " --split train --stickiness 0.6") == 0);
+}
+
+// Progress read on each motion's range instead (CalibratedProgress): the tiny model's ill-posed range is refused;
+// the planted one is read, and changes phi along the task videos but not the motion or the stage.
+TEST_CASE("eval-reward reads progress on each motion's range with --calibrated-progress", "[toyworld][cli]") {
+  const std::string eval = eval_command();
+  refused(eval + tiny_learned().model.string() + " --calibrated-progress 0.8", 1,
           "progress range: motion 0 (\"reach the open drawer holder top\") starts at distance");
-  const fs::path ranged = scratch("learn-ranged.safetensors"), calibrated_report = scratch("learn-calibrated.json");
-  fs::copy_file(model, ranged);
-  const std::size_t motions = j["progress_range"].size();
-  const nlohmann::json planted = {{"start", std::vector<double>(motions, 20.0)},
-                                  {"end", std::vector<double>(motions, 5.0)},
-                                  {"videos", std::vector<int>(motions, 9)}};
-  victor::test::set_metadata(ranged, "progress_range", planted.dump());
-  REQUIRE(run_toyworld(eval + ranged.string() + " --hold-margin 6 --calibrated-progress 0.8",
-                       calibrated_report.string()) == 0);
-  std::ifstream calibrated_in(calibrated_report);
-  const auto c = nlohmann::json::parse(calibrated_in);
+  const auto j = evaluated(tiny_learned().model, " --hold-margin 6");
+  const auto c = evaluated(ranged_model(), " --hold-margin 6 --calibrated-progress 0.8");
   CHECK(double(c["calibrated_progress"]) == Approx(0.8));
   CHECK(c["motion_accuracy"] == j["motion_accuracy"]);
   CHECK(c["state_accuracy"] == j["state_accuracy"]);
   CHECK(c["potential_spearman_per_task"] != j["potential_spearman_per_task"]);
-  refused(eval + ranged.string() + " --calibrated-progress 1.5", 2, "--calibrated-progress expects");
-  refused(eval + ranged.string() + " --calibrated-progress -0.2", 2, "--calibrated-progress expects");
+  refused(eval + ranged_model().string() + " --calibrated-progress 1.5", 2, "--calibrated-progress expects");
+  refused(eval + ranged_model().string() + " --calibrated-progress -0.2", 2, "--calibrated-progress expects");
+}
 
-  // The paper's single-frame heads train and evaluate too, here with the to-go progress anchor and the progress
-  // contrast.
-  const fs::path single = scratch("learn-single.safetensors"), single_report = scratch("learn-single.json");
-  REQUIRE(run_toyworld("train-reward --data " + data.string() + " --out " + single.string() +
+// The paper's single-frame heads train and evaluate too, here with the to-go progress anchor and the progress
+// contrast; so does the context on the motion head alone.
+TEST_CASE("train-reward trains the single-frame heads and the motion head's context alone", "[toyworld][cli]") {
+  const std::string data = tiny_learned().data.string();
+  const fs::path single = scratch("learn-single.safetensors");
+  REQUIRE(run_toyworld("train-reward --data " + data + " --out " + single.string() +
               " --steps 3 --state-steps 3 --context-lag 0 --anchor 1 --anchor-to-go --progress-contrast 1") == 0);
-  REQUIRE(run_toyworld(eval + single.string(), single_report.string()) == 0);
-  std::ifstream single_in(single_report);
-  CHECK(nlohmann::json::parse(single_in)["context_lag"] == 0);
-  const std::string train = "train-reward --data " + data.string() + " --out " + single.string();
-  refused(train + " --context-lag -1", 2, "--context-lag expects");
+  CHECK(evaluated(single, "")["context_lag"] == 0);
   // The context on the motion head alone: the progress head keeps the single frame; it needs a lag.
-  const fs::path motion_only = scratch("learn-motion-only.safetensors"), motion_report = scratch("learn-motion.json");
-  REQUIRE(run_toyworld("train-reward --data " + data.string() + " --out " + motion_only.string() +
+  const fs::path motion_only = scratch("learn-motion-only.safetensors");
+  REQUIRE(run_toyworld("train-reward --data " + data + " --out " + motion_only.string() +
               " --steps 3 --state-steps 3 --motion-context-only") == 0);
-  REQUIRE(run_toyworld(eval + motion_only.string(), motion_report.string()) == 0);
-  std::ifstream motion_in(motion_report);
-  const auto motion_json = nlohmann::json::parse(motion_in);
+  const auto motion_json = evaluated(motion_only, "");
   CHECK(int(motion_json["context_lag"]) > 0);
   CHECK(motion_json["progress_context"] == false);
-  CHECK(j["progress_context"] == true);  // the toy world's default: both heads see it
+  const std::string train = "train-reward --data " + data + " --out " + single.string();
+  refused(train + " --context-lag -1", 2, "--context-lag expects");
   refused(train + " --context-lag 0 --motion-context-only", 2, "--motion-context-only needs a motion context");
   refused(train + " --anchor -1", 2, "--anchor expects");
   refused(train + " --anchor heavy", 2, "got \"heavy\"");
@@ -191,45 +220,42 @@ TEST_CASE("train-reward and eval-reward run end to end on a tiny dataset", "[toy
   refused(train + " --anchor-to-go", 2, "it needs --anchor W");  // no anchor by default
   refused(train + " --anchor-elapsed", 2, "--anchor-elapsed sets the progress anchor's target");
   refused(train + " --anchor 1 --anchor-to-go --anchor-elapsed", 2, "are two targets of the progress anchor");
+}
 
-  CHECK(j["in_order"] == false);  // the paper's per-frame argmax may read any candidate
-  const fs::path order_report = scratch("learn-order.json");
-  REQUIRE(run_toyworld(eval + model.string() + " --in-order-motions", order_report.string()) == 0);
-  std::ifstream order_in(order_report);
-  const auto ordered = nlohmann::json::parse(order_in);
+// --in-order-motions reads the motions in the task's order; the bars of --advance-progress (and
+// --lapse-progress) come from the progress range: refused on the tiny model's ill-posed one, read on the planted
+// one.
+TEST_CASE("eval-reward reads the motions in order with --in-order-motions", "[toyworld][cli]") {
+  const std::string eval = eval_command(), model = tiny_learned().model.string();
+  const auto ordered = evaluated(tiny_learned().model, " --in-order-motions");
   CHECK(ordered["in_order"] == true);
   CHECK(ordered["advance_progress"] == 0);
-  // The bars of --advance-progress come from the progress range too: refused on the ill-posed one, read on the
-  // planted one.
-  refused(eval + model.string() + " --in-order-motions --advance-progress 0.8", 1,
+  refused(eval + model + " --in-order-motions --advance-progress 0.8", 1,
           "progress range: motion 0 (\"reach the open drawer holder top\") starts at");
-  const fs::path barred_report = scratch("learn-barred.json");
-  REQUIRE(run_toyworld(eval + ranged.string() + " --in-order-motions --advance-progress 0.8",
-                       barred_report.string()) == 0);
-  std::ifstream barred_in(barred_report);
-  const auto barred = nlohmann::json::parse(barred_in);
+  const auto barred = evaluated(ranged_model(), " --in-order-motions --advance-progress 0.8");
   CHECK(barred["advance_progress"].get<float>() == 0.8f);
   CHECK(barred["lapse_progress"] == 0);  // once met, met
   // --lapse-progress L: only with --advance-progress P, and below it.
-  const std::string lapsing = eval + ranged.string() + " --in-order-motions --advance-progress 0.8 --lapse-progress ";
-  const fs::path lapse_report = scratch("learn-lapse.json");
-  REQUIRE(run_toyworld(lapsing + "0.4", lapse_report.string()) == 0);
-  std::ifstream lapse_in(lapse_report);
-  CHECK(nlohmann::json::parse(lapse_in)["lapse_progress"].get<float>() == 0.4f);
-  refused(lapsing + "0.8", 2, "--lapse-progress expects L in (0, 0.8");
-  refused(eval + ranged.string() + " --in-order-motions --lapse-progress 0.4", 2, "needs --advance-progress P");
-  refused(eval + model.string() + " --advance-progress 0.8", 2, "needs --in-order-motions");
-  refused(eval + model.string() + " --in-order-motions --advance-progress 0", 2, "--advance-progress expects");
-  refused(eval + model.string() + " --in-order-motions 1", 2, "unknown argument \"1\"");  // a switch takes no value
-  CHECK(run_toyworld(eval + model.string() + " --split train --stickiness 0.6") == 0);
-  refused(eval + model.string() + " --split test", 2, "\"test\"");
-  refused(eval + model.string() + " --stickiness 1", 2, "--stickiness");  // must lie in [0, 1)
-  refused(eval + model.string() + " --lambda-c 1.5", 2, "--lambda-c");    // a confidence lies in [0, 1]
-  refused(eval + model.string() + " --hold-margin -1", 2, "--hold-margin");  // out of range
+  const std::string lapsing = " --in-order-motions --advance-progress 0.8 --lapse-progress ";
+  CHECK(evaluated(ranged_model(), lapsing + "0.4")["lapse_progress"].get<float>() == 0.4f);
+  refused(eval + ranged_model().string() + lapsing + "0.8", 2, "--lapse-progress expects L in (0, 0.8");
+  refused(eval + ranged_model().string() + " --in-order-motions --lapse-progress 0.4", 2, "needs --advance-progress P");
+  refused(eval + model + " --advance-progress 0.8", 2, "needs --in-order-motions");
+  refused(eval + model + " --in-order-motions --advance-progress 0", 2, "--advance-progress expects");
+  refused(eval + model + " --in-order-motions 1", 2, "unknown argument \"1\"");  // a switch takes no value
+}
+
+// Bad models, data and options are refused by name.
+TEST_CASE("eval-reward and train-reward refuse bad models and options by name", "[toyworld][cli]") {
+  const std::string eval = eval_command(), model = tiny_learned().model.string();
+  refused(eval + model + " --split test", 2, "\"test\"");
+  refused(eval + model + " --stickiness 1", 2, "--stickiness");  // must lie in [0, 1)
+  refused(eval + model + " --lambda-c 1.5", 2, "--lambda-c");    // a confidence lies in [0, 1]
+  refused(eval + model + " --hold-margin -1", 2, "--hold-margin");  // out of range
   refused(eval + scratch("no-such-model.safetensors").string(), 1, "no-such-model.safetensors");
   const fs::path truncated = scratch("truncated.safetensors");
   fs::copy_file(model, truncated);
   fs::resize_file(truncated, fs::file_size(model) / 2);
   refused(eval + truncated.string(), 1, "truncated.safetensors");
-  refused("train-reward --data " + scratch("no-such-data").string() + " --out " + model.string(), 1, "no-such-data");
+  refused("train-reward --data " + scratch("no-such-data").string() + " --out " + model, 1, "no-such-data");
 }
