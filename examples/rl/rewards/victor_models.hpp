@@ -53,10 +53,11 @@ inline MpeHeadConfig single_frame_heads() {
 // (MpeLossWeights::anchor, MpeTrainConfig::anchor_to_go): progress is pinned to how little of the motion remains,
 // so the same progress reads the same in every scene. Against L_total alone, weight 1 raised the 11-task success
 // sum (3 PPO seeds) from 3.82 to 4.86 on video set 0 (6 seeds), 2.90 to 4.36 on set 4, 2.91 to 3.77 on set 1 and
-// 1.74 to 3.11 on set 2; weight 4 raised it again, from 4.41 to 5.42 on set 0 and from 4.36 to 5.34 on set 4, the
-// tasks of 3 motions or more the most (on set 0 from 1.17 to 3.43 over those 7), though the short tasks lost
-// seeds (issue 5's notes). The elapsed target (--anchor-elapsed) was worse than none. The comments below measured
-// the other options on L_total alone.
+// 1.74 to 3.11 on set 2; weight 4 raised it again, from 4.41 to 5.42 on set 0, 4.36 to 5.34 on set 4 and 3.77 to
+// 4.29 on set 1, the tasks of 3 motions or more the most (on set 0 from 1.17 to 3.43 over those 7), though the
+// short tasks lost seeds. On set 0 weights 2, 6 and 8 summed 2.97, 3.32 and 3.99: the sum is noisy in the weight,
+// and 4 is the best measured (issue 5's notes). The elapsed target (--anchor-elapsed) was worse than none. The
+// comments below measured the other options on L_total alone.
 inline MpeTrainConfig victor_training() {
   MpeTrainConfig t = tw::LearnedRewardSettings{}.mpe;
   t.weights.anchor = 4;
