@@ -136,7 +136,8 @@ fs::path ranged_model() {
   const fs::path ranged = scratch("learn-ranged.safetensors");
   if (fs::exists(ranged)) return ranged;
   fs::copy_file(tiny_learned().model, ranged);
-  const std::size_t motions = evaluated(tiny_learned().model, "")["progress_range"].size();
+  const auto stored = victor::safetensors::open(ranged).metadata().at("progress_range");
+  const std::size_t motions = nlohmann::json::parse(stored)["start"].size();
   const nlohmann::json planted = {{"start", std::vector<double>(motions, 20.0)},
                                   {"end", std::vector<double>(motions, 5.0)},
                                   {"videos", std::vector<int>(motions, 9)}};
