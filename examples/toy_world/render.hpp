@@ -1,5 +1,9 @@
 // The toy world's renderer: a fixed oblique camera, objects as shaded axis-aligned cuboids and discs,
 // rasterised into a caller-owned RGB image with no allocation per frame; and the objects' image boxes.
+// Edges are hard, at whole pixels. Rectangles blended by their pixel coverage, so that a sub-pixel move of the
+// gripper shows, were tried for the learned progress's falls along the experts: the share of the experts' steps
+// where it falls while the oracle's rises went from 17.9% to 17.0%, and victor's 11-task PPO success sum (3 seeds,
+// video set 0) from 5.42 to 4.02 (issue 5's notes).
 #pragma once
 
 #include <array>

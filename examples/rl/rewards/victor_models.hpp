@@ -75,6 +75,9 @@ struct MpeSettings {
   // the episodes end 6.72 against 6.88 and 5.91 against 6.07 (issue 5's notes). At twice Table 8's budget (3
   // seeds, set 0) it summed 5.94 against 7.21: it took the demo task from 0.03 to 0.35 but lost "open the box then
   // pick the blue block" (0 against 0.64), though it leaves that task's walls along the experts as they were.
+  // With the progress anchor at weight 4 (victor_training) it summed 3.46 against 5.42 (3 seeds, set 0): the long
+  // tasks lost most (drawer->light 0 against 0.67, box->light->pick 0 against 0.62). It did clear the walls of the
+  // demo task's reach along its 16 experts (0, against 13 to 16 without it), yet that task stayed at 0.
   FilteredSelection selection = tw::LearnedRewardSettings{}.selection;
   float lambda_c = tw::LearnedRewardSettings{}.lambda_c;
   // MPEs trained from different seeds, of which `victor` keeps the one whose progress best ranks held-out motion

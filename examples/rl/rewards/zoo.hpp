@@ -64,7 +64,9 @@ struct ZooSettings {
   // to the drawer"'s last motion while the gripper was still at the handle. Off: at 0.5 that misreading stayed
   // (one frame instead of two) and the sum of victor's mean success over the 11 tasks (3 PPO seeds) fell from
   // 3.16 to 1.97; with --in-order-motions, 4.21 against in_order's 4.38 and the argmax's 4.64 (video set 0;
-  // issue 5's notes).
+  // issue 5's notes). With the progress anchor at weight 4, 0.25 summed 5.11 against 5.42 (3 PPO seeds, set 0):
+  // along 16 expert demonstrations of that task, its reach met 2 walls (13 to 16 in the runs without it), but
+  // its policies still stopped short of the blue block, where the empty gripper read "lift the grasped blue block".
   double handover_starts = 0;
   // Every shaped reward is r_t = gamma * phi(o_t) - phi(o_{t-1}). The paper's is 1 (§4.4); Ng et al.'s policy
   // invariance needs PPO's discount, but 0.99 lowered victor's 4-task success sum (9 PPO seeds) from 2.09 to 1.17
