@@ -3,6 +3,7 @@
 // and `victor-task` train on, Appendix D "Training Data Details").
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <deque>
 #include <string>
@@ -32,40 +33,43 @@ struct VideoSet {
   VideoSet(VideoSet&&) = default;
   VideoSet& operator=(VideoSet&&) = default;
 
+  // Adds `r` from its frame `first` on.
   void add(const tw::Rollout& r, MotionId label, const tw::Renderer& renderer, const tw::SchemaMap& map,
-           MotionId mimics = arbitrary_motion) {
+           MotionId mimics = arbitrary_motion, std::size_t first = 0) {
     TrainingVideo v;
     v.motion = label;
     v.mimics = mimics;
-    for (const tw::World& w : r.frames) {
+    for (std::size_t f = first; f < r.frames.size(); ++f) {
       frames.emplace_back();
-      renderer.render(w, frames.back());
+      renderer.render(r.frames[f], frames.back());
       v.frames.push_back(frames.back().view());
-      v.states.push_back(map.states(w.states()));
+      v.states.push_back(map.states(r.frames[f].states()));
     }
     videos.push_back(std::move(v));
-    progress.push_back(r.progress);
+    progress.emplace_back(r.progress.begin() + std::ptrdiff_t(first), r.progress.end());
   }
 };
 
-// Calls use(video, s) on up to `per_motion` successful expert videos of `motion` (3 frames or more), trying at most
-// 4 * per_motion seeds s drawn from `seed`; each video runs from start(s).
+// Calls use(video, s) on up to `per_motion` successful expert videos of `motion` (`min_frames` frames or more),
+// trying at most 4 * per_motion seeds s drawn from `seed`; each video runs from start(s).
 template <class Start, class Use>
-void expert_motion_videos(tw::Motion motion, int per_motion, std::uint64_t seed, Start start, Use use) {
+void expert_motion_videos(tw::Motion motion, int per_motion, std::uint64_t seed, Start start, Use use,
+                          std::size_t min_frames = 3) {
   int made = 0;
   for (std::uint64_t attempt = 0; made < per_motion && attempt < std::uint64_t(per_motion) * 4; ++attempt) {
     const std::uint64_t s = tw::Rng::derive(seed, std::uint64_t(motion) * 100000 + attempt);
     const tw::Rollout r = tw::run_motion(start(s), motion, s + 1);
-    if (!r.success || r.frames.size() < 3) continue;
+    if (!r.success || r.frames.size() < min_frames) continue;
     use(r, s);
     ++made;
   }
 }
 
 // `per_motion` successful expert videos of every motion, each from a random valid start; a `handover` share of
-// them (drawn per video) starts where another object's stage has just ended (toyworld::handover_start).
+// them (drawn per video) starts where another object's stage has just ended (toyworld::handover_start). With
+// `skip_start` (ZooSettings::skip_start_frame) each video begins at its first command's frame, 3 frames or more.
 inline VideoSet motion_videos(const Schema& schema, int per_motion, int size, std::uint64_t seed,
-                              double handover = 0) {
+                              double handover = 0, bool skip_start = false) {
   VideoSet set;
   const tw::Renderer renderer(size, size);
   const tw::SchemaMap map(schema);
@@ -75,8 +79,13 @@ inline VideoSet motion_videos(const Schema& schema, int per_motion, int size, st
       const bool after_other = handover > 0 && tw::Rng(tw::Rng::derive(s, 2)).uniform() < handover;
       return after_other ? tw::handover_start(motion, s) : tw::random_start(motion, s);
     };
-    expert_motion_videos(motion, per_motion, seed, start,
-                         [&](const tw::Rollout& r, std::uint64_t) { set.add(r, map.motion(motion), renderer, map); });
+    const std::size_t first = skip_start ? 1 : 0;
+    expert_motion_videos(
+        motion, per_motion, seed, start,
+        [&](const tw::Rollout& r, std::uint64_t) {
+          set.add(r, map.motion(motion), renderer, map, arbitrary_motion, first);
+        },
+        3 + first);
   }
   return set;
 }

@@ -282,7 +282,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   const rl::ExperimentOptions o = rl::experiment_options(
       rl::shared_options({"--out", "x", "--shaping-gamma", "0.9", "--mpe-ensemble", "--seed", "5",
                           "--progress-contrast", "0.25", "--calibrated-progress", "0.8", "--handover-starts", "0.5",
-                          "--decoys", "12", "--in-order-motions", "--envs", "3",
+                          "--decoys", "12", "--skip-start-frame", "--in-order-motions", "--envs", "3",
                           "--ppo-lr", "1e-4", "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005",
                           "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32",
                           "--escape-episodes", "3", "--expert-demonstrations", "5", "--advance-progress", "0.75",
@@ -305,6 +305,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.mpe.calibrated_motions.empty());  // every motion
   CHECK(o.zoo.handover_starts == 0.5);
   CHECK(o.zoo.decoys == 12);
+  CHECK(o.zoo.skip_start_frame);
   CHECK(o.zoo.mpe.selection.in_order);
   CHECK(o.zoo.mpe.advance_progress == 0.75f);
   CHECK(o.zoo.mpe.lapse_progress == 0.4f);
@@ -328,6 +329,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.mpe.train.anchor_to_go);                    // to go (victor_training)
   CHECK(paper.zoo.mpe.calibrated_progress == 0);              // and WellPosedProgress{lambda_m}
   CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts
+  CHECK(!paper.zoo.skip_start_frame);                         // that keep their start frame
   CHECK(paper.zoo.decoys == 0);                               // and the arbitrary videos alone as l^n
   CHECK(!paper.zoo.mpe.selection.in_order);                   // and motion* per frame, at any candidate
   CHECK(paper.zoo.mpe.advance_progress == 0);
@@ -501,6 +503,31 @@ TEST_CASE("a handover share of motion videos starts where another object's stage
   CHECK(moved >= 55);      // share 1 starts (nearly) every video elsewhere: a few motions start at their holder
   CHECK(from_paper >= 15);  // share 0.5, about half of each
   CHECK(from_paper <= 45);
+}
+
+// ZooSettings::skip_start_frame: motion_videos' `skip_start` drops each video's start frame (progress 0), the
+// predecessor's last frame, so that a video begins at its first command's frame.
+TEST_CASE("motion videos without their start frame begin one step in", "[experiment]") {
+  const auto schema = victor::schemas::paper_sim();
+  const rl::VideoSet paper = rl::motion_videos(*schema, 4, 16, 9);
+  const rl::VideoSet skipped = rl::motion_videos(*schema, 4, 16, 9, 0.0, true);
+  REQUIRE(skipped.videos.size() == paper.videos.size());
+  int one_step_in = 0;
+  for (std::size_t i = 0; i < paper.videos.size(); ++i) {
+    INFO(i);
+    const auto &p = paper.videos[i], &s = skipped.videos[i];
+    CHECK(s.motion == p.motion);
+    CHECK(s.frames.size() >= 3);
+    REQUIRE(skipped.progress[i].size() == s.frames.size());
+    REQUIRE(s.states.size() == s.frames.size());
+    CHECK(paper.progress[i].front() == 0);
+    CHECK(skipped.progress[i].front() > 0);  // no start frame left
+    CHECK(skipped.progress[i].back() == 1);
+    const victor::ImageView a = p.frames[1], b = s.frames.front();
+    const bool same = std::equal(a.data, a.data + a.row_stride() * a.height, b.data);
+    one_step_in += s.frames.size() + 1 == p.frames.size() && same;
+  }
+  CHECK(one_step_in >= 55);  // the same expert videos but where a 3-frame one gave way to the next
 }
 
 // ZooSettings::decoys: add_decoy_videos appends decoys of the 9 motions that move an object, as arbitrary movement.

@@ -88,7 +88,9 @@ struct MpeSettings {
   int candidates = 1;
   // Instead of keeping one candidate, `victor` averages the potentials of all of them (MeanReward). Off: with 3,
   // the 4-task success sum (9 PPO seeds) was 1.71 and 1.22 on 2 video sets, against 2.09 and 0.95 for candidate 0
-  // alone, at 3 times the MPE cost (issue 5's notes).
+  // alone, at 3 times the MPE cost (issue 5's notes). With the anchor at weight 4, 3 candidates' progress still
+  // fell on 16.4% of the experts' steps where the oracle's rose, against one's 17.9% (walls 130 against 134): their
+  // errors are mostly shared, not seed noise that averaging removes.
   bool ensemble = false;
   // 0: `victor` and its ablations read progress as the paper does, WellPosedProgress{lambda_m}. In (0, 1]: through
   // CalibratedProgress, each motion on the range its training videos span, reading this at their mean end. Off:

@@ -64,10 +64,18 @@ struct ZooSettings {
   // to the drawer"'s last motion while the gripper was still at the handle. Off: at 0.5 that misreading stayed
   // (one frame instead of two) and the sum of victor's mean success over the 11 tasks (3 PPO seeds) fell from
   // 3.16 to 1.97; with --in-order-motions, 4.21 against in_order's 4.38 and the argmax's 4.64 (video set 0;
-  // issue 5's notes). With the progress anchor at weight 4, 0.25 summed 5.11 against 5.42 (3 PPO seeds, set 0):
-  // along 16 expert demonstrations of that task, its reach met 2 walls (13 to 16 in the runs without it), but
-  // its policies still stopped short of the blue block, where the empty gripper read "lift the grasped blue block".
+  // issue 5's notes). With the progress anchor at weight 4, 0.25 summed 5.11 against 5.42 (3 PPO seeds, set 0)
+  // and 4.40 against 5.34 on set 4: along 16 expert demonstrations of that task, its reach met 2 walls (13 to 16
+  // in the runs without it), but its policies still stopped short of the blue block, where the empty gripper read
+  // "lift the grasped blue block".
   double handover_starts = 0;
+  // Beyond the paper: motion videos begin one step in, without their start frame. A chained motion's start is its
+  // predecessor's last frame (random_start runs the chain), so "lift the grasped blue block" is taught on the open
+  // gripper at the block that ends every "reach the blue block". Off: skipping it, the 5 one-stage tasks gained
+  // (3 PPO seeds: 4.22 against 2.93 on video set 0, 3.15 against 2.48 on set 4) but the 6 of two stages or more
+  // lost (0.30 against 2.49, 1.32 against 2.86), so the 11-task sum fell, 4.52 against 5.42 and 4.48 against 5.34
+  // (issue 5's notes).
+  bool skip_start_frame = false;
   // Every shaped reward is r_t = gamma * phi(o_t) - phi(o_{t-1}). The paper's is 1 (§4.4); Ng et al.'s policy
   // invariance needs PPO's discount, but 0.99 lowered victor's 4-task success sum (9 PPO seeds) from 2.09 to 1.17
   // on video set 0 (issue 5's notes).
@@ -90,11 +98,12 @@ class RewardZoo {
     const bool tasks = wants("liv") || wants("lorel") || wants("victor-task");
     if (victor) {
       say(log, "making motion-level videos (" + std::to_string(s.per_motion) + " per motion) ...");
-      motions_ = motion_videos(*schemas::paper_sim(), s.per_motion, s.frame, s.seed * 3 + 1, s.handover_starts);
+      motions_ = motion_videos(*schemas::paper_sim(), s.per_motion, s.frame, s.seed * 3 + 1, s.handover_starts,
+                               s.skip_start_frame);
       // Scores the MPE candidates (MpeSettings::candidates) on videos none of them trained on.
       const int held_out = std::max(2, int(std::lround(s.per_motion * s.validation_share)));
       validation_ = motion_videos(*schemas::paper_sim(), held_out, s.frame, tw::Rng::derive(s.seed * 3 + 1, 1),
-                                  s.handover_starts);
+                                  s.handover_starts, s.skip_start_frame);
     }
     if (victor || wants("victor-task")) {
       arbitrary_ = arbitrary_videos(*schemas::paper_sim(), s.arbitrary, s.arbitrary_length, s.frame, s.seed * 3 + 2);

@@ -30,14 +30,14 @@ inline constexpr std::array<std::string_view, 28> shared_option_names = {
     "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
     "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--context-lag", "--anchor",
     "--progress-ema", "--seed"};
-inline constexpr std::array<std::string_view, 6> shared_switch_names = {
+inline constexpr std::array<std::string_view, 7> shared_switch_names = {
     "--mpe-ensemble", "--in-order-motions", "--motion-context-only", "--anchor-to-go", "--anchor-elapsed",
-    "--held-progress"};
+    "--held-progress", "--skip-start-frame"};
 inline constexpr std::string_view shared_options_usage =
     "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] "
     "[--expert-demonstrations N] [--ppo-lr X] "
     "[--ppo-entropy X [--ppo-entropy-final X]] [--ppo-epochs N] [--ppo-rollout N] [--ppo-minibatch N] "
-    "[--per-motion N] [--handover-starts Q] [--decoys N] [--reward-steps N] "
+    "[--per-motion N] [--handover-starts Q] [--skip-start-frame] [--decoys N] [--reward-steps N] "
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
     "[--anchor W [--anchor-to-go | --anchor-elapsed]] "
     "[--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] "
@@ -69,6 +69,7 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   ppo.minibatch = a.number("--ppo-minibatch", ppo.minibatch, 1, 1000000);
   o.zoo.per_motion = a.number("--per-motion", o.zoo.per_motion, 3, 10000);
   o.zoo.handover_starts = a.number("--handover-starts", o.zoo.handover_starts, 0.0, 1.0);
+  o.zoo.skip_start_frame = a.flag("--skip-start-frame");
   o.zoo.decoys = a.number("--decoys", o.zoo.decoys, 0, 10000);
   const long steps = a.number<long>("--reward-steps", o.zoo.mpe.train.steps, 1, 10000000);
   o.zoo.mpe.train.steps = o.zoo.liv.steps = o.zoo.lorel.steps = steps;
