@@ -36,6 +36,12 @@ struct VideoSet {
   // Adds `r` from its frame `first` on.
   void add(const tw::Rollout& r, MotionId label, const tw::Renderer& renderer, const tw::SchemaMap& map,
            MotionId mimics = arbitrary_motion, std::size_t first = 0) {
+    const std::string n = std::to_string(r.frames.size());
+    if (r.progress.size() != r.frames.size())
+      throw error("VideoSet::add: the rollout has " + n + " frames but " + std::to_string(r.progress.size()) +
+                  " progress values, expected one per frame");
+    if (first >= r.frames.size())
+      throw error("VideoSet::add: cannot begin at frame " + std::to_string(first) + " of a " + n + "-frame rollout");
     TrainingVideo v;
     v.motion = label;
     v.mimics = mimics;

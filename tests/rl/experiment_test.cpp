@@ -528,6 +528,17 @@ TEST_CASE("motion videos without their start frame begin one step in", "[experim
     one_step_in += s.frames.size() + 1 == p.frames.size() && same;
   }
   CHECK(one_step_in >= 55);  // the same expert videos but where a 3-frame one gave way to the next
+  rl::VideoSet set;
+  const tw::Renderer renderer(16, 16);
+  const tw::SchemaMap map(*schema);
+  tw::Rollout r = tw::run_motion(tw::random_start(tw::Motion::reach_block, 1), tw::Motion::reach_block, 2);
+  REQUIRE(r.frames.size() >= 3);
+  CHECK_THROWS_WITH(set.add(r, 0, renderer, map, victor::arbitrary_motion, r.frames.size()),
+                    Catch::Contains("cannot begin at frame " + std::to_string(r.frames.size())));
+  r.progress.pop_back();
+  CHECK_THROWS_WITH(set.add(r, 0, renderer, map), Catch::Contains("progress values, expected one per frame"));
+  CHECK(set.videos.empty());  // nothing half-added
+  CHECK(set.frames.empty());
 }
 
 // ZooSettings::decoys: add_decoy_videos appends decoys of the 9 motions that move an object, as arbitrary movement.

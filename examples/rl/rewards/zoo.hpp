@@ -73,8 +73,9 @@ struct ZooSettings {
   // predecessor's last frame (random_start runs the chain), so "lift the grasped blue block" is taught on the open
   // gripper at the block that ends every "reach the blue block". Off: skipping it, the 5 one-stage tasks gained
   // (3 PPO seeds: 4.22 against 2.93 on video set 0, 3.15 against 2.48 on set 4) but the 6 of two stages or more
-  // lost (0.30 against 2.49, 1.32 against 2.86), so the 11-task sum fell, 4.52 against 5.42 and 4.48 against 5.34
-  // (issue 5's notes).
+  // lost (0.30 against 2.49, 1.32 against 2.86), so the 11-task sum fell, 4.52 against 5.42 and 4.48 against 5.34.
+  // Skipping it for the chained motions alone (all but the reaches and the press; tried, not kept) did the same on
+  // set 0: 3.81 and 0.36, a sum of 4.18 (issue 5's notes).
   bool skip_start_frame = false;
   // Every shaped reward is r_t = gamma * phi(o_t) - phi(o_{t-1}). The paper's is 1 (§4.4); Ng et al.'s policy
   // invariance needs PPO's discount, but 0.99 lowered victor's 4-task success sum (9 PPO seeds) from 2.09 to 1.17
