@@ -36,12 +36,12 @@ struct VideoSet {
   // Adds `r` from its frame `first` on.
   void add(const tw::Rollout& r, MotionId label, const tw::Renderer& renderer, const tw::SchemaMap& map,
            MotionId mimics = arbitrary_motion, std::size_t first = 0) {
-    const std::string n = std::to_string(r.frames.size());
     if (r.progress.size() != r.frames.size())
-      throw error("VideoSet::add: the rollout has " + n + " frames but " + std::to_string(r.progress.size()) +
-                  " progress values, expected one per frame");
+      throw error("VideoSet::add: the rollout has " + std::to_string(r.frames.size()) + " frames but " +
+                  std::to_string(r.progress.size()) + " progress values, expected one per frame");
     if (first >= r.frames.size())
-      throw error("VideoSet::add: cannot begin at frame " + std::to_string(first) + " of a " + n + "-frame rollout");
+      throw error("VideoSet::add: cannot begin at frame " + std::to_string(first) + " of a " +
+                  std::to_string(r.frames.size()) + "-frame rollout");
     TrainingVideo v;
     v.motion = label;
     v.mimics = mimics;
@@ -56,16 +56,16 @@ struct VideoSet {
   }
 };
 
-// Calls use(video, s) on up to `per_motion` successful expert videos of `motion` (`min_frames` frames or more),
-// trying at most 4 * per_motion seeds s drawn from `seed`; each video runs from start(s).
+// Calls use(video, s) on up to `per_motion` successful expert videos of `motion` with 3 frames or more from frame
+// `first` on, trying at most 4 * per_motion seeds s drawn from `seed`; each video runs from start(s).
 template <class Start, class Use>
 void expert_motion_videos(tw::Motion motion, int per_motion, std::uint64_t seed, Start start, Use use,
-                          std::size_t min_frames = 3) {
+                          std::size_t first = 0) {
   int made = 0;
   for (std::uint64_t attempt = 0; made < per_motion && attempt < std::uint64_t(per_motion) * 4; ++attempt) {
     const std::uint64_t s = tw::Rng::derive(seed, std::uint64_t(motion) * 100000 + attempt);
     const tw::Rollout r = tw::run_motion(start(s), motion, s + 1);
-    if (!r.success || r.frames.size() < min_frames) continue;
+    if (!r.success || r.frames.size() < first + 3) continue;
     use(r, s);
     ++made;
   }
@@ -91,7 +91,7 @@ inline VideoSet motion_videos(const Schema& schema, int per_motion, int size, st
         [&](const tw::Rollout& r, std::uint64_t) {
           set.add(r, map.motion(motion), renderer, map, arbitrary_motion, first);
         },
-        3 + first);
+        first);
   }
   return set;
 }

@@ -505,8 +505,8 @@ TEST_CASE("a handover share of motion videos starts where another object's stage
   CHECK(from_paper <= 45);
 }
 
-// ZooSettings::skip_start_frame: motion_videos' `skip_start` drops each video's start frame (progress 0), the
-// predecessor's last frame, so that a video begins at its first command's frame.
+// ZooSettings::skip_start_frame: motion_videos' `skip_start` drops each video's start frame (progress 0; for a
+// chained motion, its predecessor's last frame), so that a video begins at its first command's frame.
 TEST_CASE("motion videos without their start frame begin one step in", "[experiment]") {
   const auto schema = victor::schemas::paper_sim();
   const rl::VideoSet paper = rl::motion_videos(*schema, 4, 16, 9);
