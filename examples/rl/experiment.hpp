@@ -43,6 +43,11 @@ struct ExperimentSettings {
   // linearly from 0.05 to 0.01 (--ppo-entropy-final) gave 3.47 on set 0.
   PpoConfig ppo{.entropy = 0.03};
   int threads = 2;
+  // The sparse success reward PPO is paid on top of the shaped reward when an episode succeeds (§5.2;
+  // TaskEnvConfig::success_bonus). 1, though victor's potential rises by 36 per motion: at 36 the 11-task sum (3 PPO
+  // seeds, video set 0) was 4.79 against 5.42. The seeds that fail never reach the goal in training, so no bonus
+  // reaches them; and seed 0 of "reach the blue block", 1.00 at a bonus of 1, ended two thirds along (issue 5's notes).
+  float success_bonus = TaskEnvConfig{}.success_bonus;
   // Failed evaluation episodes of each run whose last worlds are probed (escape_probe.hpp); 0: none.
   int escape_episodes = 16;
   // Expert demonstrations of each task along which each reward is probed (probe_experts); 0: none.
@@ -73,8 +78,8 @@ inline RunResult run_policy_learning(int task, const std::string& reward, int se
                                      const std::function<void(const PpoProgress&, long budget)>& on_update = {}) {
   const auto start = std::chrono::steady_clock::now();
   RunResult r{task, reward, seed};
-  TaskEnvConfig env_config{.task = task, .envs = s.envs, .frame_size = zoo.frame_size(),
-                           .seed = std::uint64_t(seed) * 1000003 + std::uint64_t(task)};
+  TaskEnvConfig env_config{.task = task, .envs = s.envs, .success_bonus = s.success_bonus,
+                           .frame_size = zoo.frame_size(), .seed = std::uint64_t(seed) * 1000003 + std::uint64_t(task)};
   TaskEnv env(env_config, zoo.make(reward, task));
   Ppo ppo(s.ppo, env.obs_dim(), env.actions(), std::uint64_t(seed) * 7777 + 1);
   const long budget = std::max<long>(long(s.ppo.steps_per_env) * long(s.envs),

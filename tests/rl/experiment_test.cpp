@@ -288,7 +288,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                           "--escape-episodes", "3", "--expert-demonstrations", "5", "--advance-progress", "0.75",
                           "--lapse-progress", "0.4",
                           "--frame-size", "96", "--context-lag", "2", "--motion-context-only",
-                          "--anchor", "2", "--anchor-elapsed", "--progress-ema", "0.75"},
+                          "--anchor", "2", "--anchor-elapsed", "--progress-ema", "0.75", "--lambda-m", "12.5",
+                          "--success-bonus", "36"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);
   CHECK(o.experiment.ppo.lr == 1e-4);
@@ -302,6 +303,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.shaping_gamma == Approx(0.9f));
   CHECK(o.zoo.mpe.train.weights.progress_contrast == 0.25);
   CHECK(o.zoo.mpe.calibrated_progress == 0.8f);
+  CHECK(o.zoo.mpe.lambda_m == 12.5f);
+  CHECK(o.experiment.success_bonus == 36);
   CHECK(o.zoo.mpe.calibrated_motions.empty());  // every motion
   CHECK(o.zoo.handover_starts == 0.5);
   CHECK(o.zoo.decoys == 12);
@@ -328,6 +331,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.mpe.train.weights.anchor == 4);             // but for the progress anchor
   CHECK(paper.zoo.mpe.train.anchor_to_go);                    // to go (victor_training)
   CHECK(paper.zoo.mpe.calibrated_progress == 0);              // and WellPosedProgress{lambda_m}
+  CHECK(paper.zoo.mpe.lambda_m == 0);                         // at the lambda_m of the measured range
+  CHECK(paper.experiment.success_bonus == 1);                 // the sparse success reward of 1
   CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts
   CHECK(!paper.zoo.skip_start_frame);                         // that keep their start frame
   CHECK(paper.zoo.decoys == 0);                               // and the arbitrary videos alone as l^n
@@ -363,14 +368,16 @@ TEST_CASE("the zoo keeps the MPE candidate of highest progress concordance", "[e
     std::istringstream in(text.substr(text.find(": ", line) + 2));
     std::vector<double> score;
     std::vector<std::uint64_t> seed;
-    double c = 0;
+    double c = 0, lambda_m = 0;
     std::uint64_t sd = 0;
-    std::string open, close;
-    while (in >> c >> open >> sd >> close) {  // "0.512 (seed 7), ..."
+    std::string open, comma, name, close;
+    while (in >> c >> open >> sd >> comma >> name >> lambda_m >> close) {  // "0.512 (seed 7, lambda_m 10.61), ..."
       score.push_back(c);
       seed.push_back(sd);
       CHECK(c >= 0);
       CHECK(c <= 1);
+      CHECK(name == "lambda_m");
+      CHECK(lambda_m > 0);  // chosen from each candidate's progress range
       if (close.back() != ',') break;
     }
     REQUIRE(score.size() == std::size_t(candidates));
@@ -576,6 +583,30 @@ TEST_CASE("decoy videos join the arbitrary videos, of every motion that moves an
 // MpeSettings::calibrated_progress: the same MPE, with each motion's progress read on its own training range
 // (CalibratedProgress) instead of WellPosedProgress{lambda_m}; stage and motion are read alike, so the potentials
 // (lambda_m = 36 per motion, Hierarchical) differ by less than one motion.
+// MpeSettings::lambda_m: 0 reads the paper's rule off the measured range (choose_lambda_m); above 0, that value.
+TEST_CASE("train_mpe chooses lambda_m from the progress range unless it is given one", "[experiment]") {
+  rl::ZooSettings s = tiny_zoo();
+  const auto schema = victor::schemas::paper_sim();
+  const rl::VideoSet motions = rl::motion_videos(*schema, s.per_motion, s.frame, 1);
+  const rl::VideoSet arbitrary = rl::arbitrary_videos(*schema, s.arbitrary, s.arbitrary_length, s.frame, 2);
+  const victor::Matrix text = victor::motion_text_table(*schema, s.mpe.text);
+  const rl::TrainedMpe chosen = rl::train_mpe(s.mpe, text, motions, arbitrary);
+  CHECK(chosen.lambda_m == victor::choose_lambda_m(chosen.range));
+  s.mpe.lambda_m = 2 * chosen.lambda_m;  // the same model and range, read on twice the scale
+  const rl::TrainedMpe given = rl::train_mpe(s.mpe, text, motions, arbitrary);
+  CHECK(given.lambda_m == 2 * chosen.lambda_m);
+  CHECK(given.range.start == chosen.range.start);
+  const int task = tw::task_index("reach the blue block");
+  const std::vector<tw::World> frames = tw::run_task(task, 3).frames;
+  const auto a = rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(chosen, s.mpe, task, 1), frames, task,
+                                     s.frame);
+  const auto b = rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(given, s.mpe, task, 1), frames, task,
+                                     s.frame);
+  REQUIRE(a.size() == b.size());
+  for (std::size_t t = 0; t < a.size(); ++t) CHECK(b[t] >= a[t] - 1e-4);  // lambda_m (m + progress) on a wider scale
+  CHECK(a != b);
+}
+
 TEST_CASE("victor reads progress on each motion's range when calibrated", "[experiment]") {
   rl::ZooSettings s = tiny_zoo();
   const auto schema = victor::schemas::paper_sim();
@@ -685,6 +716,40 @@ TEST_CASE("MeanReward gives the mean reward and potential of its members and wha
     CHECK(potential[i] == Approx(0.5));
   }
   CHECK_THROWS_WITH(rl::MeanReward({}), Catch::Contains("no member"));
+}
+
+// TaskEnvConfig::success_bonus (ExperimentSettings::success_bonus, --success-bonus): the sparse success signal is
+// added to the reward function's reward on the step an episode succeeds, and on no other.
+TEST_CASE("TaskEnv pays its success bonus on the step an episode succeeds", "[experiment]") {
+  const int task = tw::task_index("reach the blue block");
+  for (const float bonus : {1.f, 36.f}) {
+    INFO("bonus " << bonus);
+    rl::TaskEnv env({.task = task, .envs = 2, .horizon = 200, .success_bonus = bonus, .seed = 3},
+                    std::make_shared<ConstantReward>(0.25f, 0.f, false, false));
+    victor::nn::Mat<float> obs;
+    env.reset(obs);
+    std::vector<int> successes(env.size(), 0), paid(env.size(), 0);
+    rl::VecStep step;
+    for (int t = 0; t < 200 && *std::min_element(successes.begin(), successes.end()) == 0; ++t) {
+      std::vector<int> actions(env.size());
+      for (std::size_t i = 0; i < env.size(); ++i) {  // along the largest axis of block - gripper
+        const tw::Vec3 d = env.world(i).block() - env.world(i).gripper();
+        const double a[3] = {d.x, d.y, d.z};
+        const auto shorter = [](double u, double v) { return std::abs(u) < std::abs(v); };
+        const int axis = int(std::max_element(a, a + 3, shorter) - a);
+        actions[i] = 2 * axis + (a[axis] < 0);  // move_x_pos, move_x_neg, move_y_pos, ...
+      }
+      env.step(actions, step);
+      for (std::size_t i = 0; i < env.size(); ++i) {
+        successes[i] += step.success[i];
+        CHECK(bool(step.terminated[i]) == bool(step.success[i]));
+        paid[i] += step.reward[i] == Approx(0.25f + bonus);
+        CHECK(step.reward[i] == Approx(step.success[i] ? 0.25f + bonus : 0.25f));
+      }
+    }
+    for (int n : successes) CHECK(n >= 1);  // each environment reached the block
+    CHECK(paid == successes);
+  }
 }
 
 TEST_CASE("OracleWatch gives its reward's reward and potential unchanged and the oracle's potential beside them",

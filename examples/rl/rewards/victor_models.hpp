@@ -99,6 +99,11 @@ struct MpeSettings {
   // At 0.8 with PPO's entropy bonus 0.03: 4.58 against 4.64 on video set 0 (the oracle's reading of where the
   // policies end rose from 7.46 to 8.16), 2.67 against 2.90 on set 4 (it fell from 6.07 to 5.54).
   float calibrated_progress = 0;
+  // 0: lambda_m chosen from the MPE's measured progress range (choose_lambda_m, the paper's "biggest range"; the
+  // zoo logs it). Above 0: this one (Table 14 fixes 36 for its embeddings). With --skip-start-frame the chosen one
+  // rose from 10.61 to 12.00 on video set 0; held at 10.61 the 11-task sum (3 PPO seeds) was 4.19 against skip's
+  // 4.52 and the default's 5.42, so the wider scale is not why skip loses the multi-stage tasks (issue 5's notes).
+  float lambda_m = 0;
   // With calibrated_progress: the schema motions read on their range, the others by WellPosedProgress{lambda_m}
   // (SelectedProgress). Empty: every motion. At 0.8 with the 6 block motions alone, the 11-task sum (3 seeds) was
   // 3.36 against the paper's 3.16 on video set 0 (pick the blue block 1.00 on every seed), but 1.68 against 1.74
@@ -147,7 +152,7 @@ inline TrainedMpe train_mpe(const MpeSettings& s, const Matrix& text, const Vide
   MpeTrainer<VictorMpe> trainer(model, text, s.train, std::move(rivals));
   trainer.train(videos.videos, arbitrary.videos, nn::ProgressBar(s.train.steps, "mpe", s.progress_bar && ::isatty(STDERR_FILENO)));
   ProgressRange range = measure_progress_range(model, text, std::span<const TrainingVideo>(videos.videos));
-  const float lambda_m = choose_lambda_m(range);
+  const float lambda_m = s.lambda_m > 0 ? s.lambda_m : choose_lambda_m(range);
   return {std::move(model), std::move(range), lambda_m, s.train.seed};
 }
 

@@ -75,7 +75,10 @@ struct ZooSettings {
   // (3 PPO seeds: 4.22 against 2.93 on video set 0, 3.15 against 2.48 on set 4) but the 6 of two stages or more
   // lost (0.30 against 2.49, 1.32 against 2.86), so the 11-task sum fell, 4.52 against 5.42 and 4.48 against 5.34.
   // Skipping it for the chained motions alone (all but the reaches and the press; tried, not kept) did the same on
-  // set 0: 3.81 and 0.36, a sum of 4.18 (issue 5's notes).
+  // set 0: 3.81 and 0.36, a sum of 4.18. On set 1: 4.48 against 4.29 (one-stage 2.85 against 2.84). "open the drawer
+  // then open the light" was 0 on every seed of five of the six rows with it (.32 with --lambda-m 10.61; .33 to .67
+  // without), its policies stopping in "reach and push down the button". With --calibrated-progress 0.8, set 0
+  // summed 5.16 (issue 5's notes).
   bool skip_start_frame = false;
   // Every shaped reward is r_t = gamma * phi(o_t) - phi(o_{t-1}). The paper's is 1 (§4.4); Ng et al.'s policy
   // invariance needs PPO's discount, but 0.99 lowered victor's 4-task success sum (9 PPO seeds) from 2.09 to 1.17
@@ -199,9 +202,9 @@ class RewardZoo {
     std::string scores;
     for (std::size_t k = 0; k < victors.size(); ++k) {
       if (victors[k]->concordance > victors[best]->concordance) best = k;
-      char score[64];
-      std::snprintf(score, sizeof score, "%s%.3f (seed %llu)", k ? ", " : "", victors[k]->concordance,
-                    static_cast<unsigned long long>(victors[k]->seed));
+      char score[96];
+      std::snprintf(score, sizeof score, "%s%.3f (seed %llu, lambda_m %.2f)", k ? ", " : "", victors[k]->concordance,
+                    static_cast<unsigned long long>(victors[k]->seed), double(victors[k]->lambda_m));
       scores += score;
     }
     const bool all = settings_.mpe.ensemble && victors.size() > 1;

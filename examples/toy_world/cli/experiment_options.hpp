@@ -22,14 +22,14 @@ struct ExperimentOptions {
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
 // options joined with these (shared_options), so that none can be missing from one command's list. The number of
 // task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
-inline constexpr std::array<std::string_view, 28> shared_option_names = {
+inline constexpr std::array<std::string_view, 30> shared_option_names = {
     "--steps-scale",       "--threads",           "--envs",               "--eval-episodes", "--escape-episodes",
     "--expert-demonstrations",
     "--ppo-lr",            "--ppo-entropy",       "--ppo-entropy-final",  "--ppo-epochs",    "--ppo-rollout",
     "--ppo-minibatch",     "--per-motion",        "--handover-starts",    "--decoys",        "--reward-steps",
     "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
     "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--context-lag", "--anchor",
-    "--progress-ema", "--seed"};
+    "--progress-ema", "--lambda-m", "--success-bonus", "--seed"};
 inline constexpr std::array<std::string_view, 7> shared_switch_names = {
     "--mpe-ensemble", "--in-order-motions", "--motion-context-only", "--anchor-to-go", "--anchor-elapsed",
     "--held-progress", "--skip-start-frame"};
@@ -37,10 +37,11 @@ inline constexpr std::string_view shared_options_usage =
     "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] "
     "[--expert-demonstrations N] [--ppo-lr X] "
     "[--ppo-entropy X [--ppo-entropy-final X]] [--ppo-epochs N] [--ppo-rollout N] [--ppo-minibatch N] "
+    "[--success-bonus B] "
     "[--per-motion N] [--handover-starts Q] [--skip-start-frame] [--decoys N] [--reward-steps N] "
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
     "[--anchor W [--anchor-to-go | --anchor-elapsed]] "
-    "[--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] "
+    "[--lambda-m L] [--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] "
     "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--frame-size N] "
     "[--context-lag K [--motion-context-only]] [--progress-ema A | --held-progress] [--seed S]";
 
@@ -67,6 +68,7 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   ppo.epochs = a.number("--ppo-epochs", ppo.epochs, 1, 1000);
   ppo.steps_per_env = a.number("--ppo-rollout", ppo.steps_per_env, 1, 100000);
   ppo.minibatch = a.number("--ppo-minibatch", ppo.minibatch, 1, 1000000);
+  o.experiment.success_bonus = float(a.number("--success-bonus", double(o.experiment.success_bonus), 0.0, 1e6));
   o.zoo.per_motion = a.number("--per-motion", o.zoo.per_motion, 3, 10000);
   o.zoo.handover_starts = a.number("--handover-starts", o.zoo.handover_starts, 0.0, 1.0);
   o.zoo.skip_start_frame = a.flag("--skip-start-frame");
@@ -80,6 +82,7 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   weights.progress_contrast = a.number("--progress-contrast", weights.progress_contrast, 0.0, 1000.0);
   toyworld::cli::anchor_options(a, o.zoo.mpe.train);  // default: L_anchor to go at weight 4 (victor_training)
   auto& mpe = o.zoo.mpe;
+  mpe.lambda_m = float(a.number("--lambda-m", double(mpe.lambda_m), 0.0, 1000.0));
   mpe.calibrated_progress = float(a.number("--calibrated-progress", double(mpe.calibrated_progress), 0.0, 1.0));
   if (const auto motions = a.get("--calibrated-motions")) {
     if (mpe.calibrated_progress == 0)
