@@ -580,9 +580,6 @@ TEST_CASE("decoy videos join the arbitrary videos, of every motion that moves an
   for (std::size_t i = 0; i < again.videos.size(); ++i) CHECK(same(again.videos[i], set.videos[3 + i]));
 }
 
-// MpeSettings::calibrated_progress: the same MPE, with each motion's progress read on its own training range
-// (CalibratedProgress) instead of WellPosedProgress{lambda_m}; stage and motion are read alike, so the potentials
-// (lambda_m = 36 per motion, Hierarchical) differ by less than one motion.
 // MpeSettings::lambda_m: 0 reads the paper's rule off the measured range (choose_lambda_m); above 0, that value.
 TEST_CASE("train_mpe chooses lambda_m from the progress range unless it is given one", "[experiment]") {
   rl::ZooSettings s = tiny_zoo();
@@ -603,10 +600,13 @@ TEST_CASE("train_mpe chooses lambda_m from the progress range unless it is given
   const auto b = rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(given, s.mpe, task, 1), frames, task,
                                      s.frame);
   REQUIRE(a.size() == b.size());
-  for (std::size_t t = 0; t < a.size(); ++t) CHECK(b[t] >= a[t] - 1e-4);  // lambda_m (m + progress) on a wider scale
+  for (std::size_t t = 0; t < a.size(); ++t) CHECK(b[t] >= a[t] - 1e-4);  // 1 - d / lambda_m, never less
   CHECK(a != b);
 }
 
+// MpeSettings::calibrated_progress: the same MPE, with each motion's progress read on its own training range
+// (CalibratedProgress) instead of WellPosedProgress{lambda_m}; stage and motion are read alike, so the potentials
+// (lambda_m = 36 per motion, Hierarchical) differ by less than one motion.
 TEST_CASE("victor reads progress on each motion's range when calibrated", "[experiment]") {
   rl::ZooSettings s = tiny_zoo();
   const auto schema = victor::schemas::paper_sim();
