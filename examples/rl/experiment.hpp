@@ -58,7 +58,12 @@ struct RunResult {
   int task = 0;
   std::string reward;
   int seed = 0;
-  double success = 0;                   // evaluation success rate
+  double success = 0;                   // evaluation success rate of the sampled policy
+  // The same episodes' success when the policy takes its most likely action (SB3's evaluate_policy default). The
+  // sampled policy is the one reported: on video set 0 (3 PPO seeds) victor's 11-task sum was 5.42 sampled and 4.11
+  // greedy (reach 1.00 and 0.90, the 4-stage task 0.86 and 0.32), so the policies lean on their sampling to get on
+  // from where their reward misleads them (issue 5's notes).
+  double greedy_success = 0;
   // The mean over the evaluation episodes of the potential of their last observation, scaled as RewardFunction says:
   // by the reward's own reading, and by victor-oracle's (OracleWatch). The first well above the second: the
   // policy learned to settle where the reward overrates the state.
@@ -72,7 +77,7 @@ struct RunResult {
 
 // One PPO run: train on the task with the reward, then evaluate the sampled policy on
 // `eval_episodes` fresh episodes (success judged by the task's own predicate), reading where they end by
-// the reward and by the oracle.
+// the reward and by the oracle, and the greedy policy on the same first worlds.
 inline RunResult run_policy_learning(int task, const std::string& reward, int seed, const RewardZoo& zoo,
                                      const ExperimentSettings& s,
                                      const std::function<void(const PpoProgress&, long budget)>& on_update = {}) {
@@ -103,6 +108,10 @@ inline RunResult run_policy_learning(int task, const std::string& reward, int se
     const auto& episode = eval.last_episode(i);
     if (int(failed.size()) < s.escape_episodes && !tw::task_success(task, episode.back())) failed.push_back(episode);
   });
+  TaskEnvConfig greedy_config = eval_config;  // the same first worlds
+  greedy_config.keep_episodes = false;
+  TaskEnv greedy_eval(greedy_config, zoo.make(reward, task));
+  r.greedy_success = ppo.evaluate(greedy_eval, true);
   if (!failed.empty())
     r.escape = probe_escape(task, failed, *zoo.make(reward, task), *zoo.make("victor-oracle", task), zoo.frame_size(),
                             eval_config.seed + 0xE5CA);

@@ -22,16 +22,17 @@ namespace victor::rl {
 
 using Results = std::map<int, std::map<std::string, Summary>>;
 
-// Per task and reward: over seeds, the success rate (the paper's tables), where the evaluation episodes end
-// (RunResult::end_potential and end_oracle_potential) and the sum of the runs' escape probes; and, when probed, the
-// reward along expert demonstrations (probe_rewards_on_experts).
+// Per task and reward: over seeds, the success rate (the paper's tables) and the greedy policy's, where the
+// evaluation episodes end (RunResult::end_potential and end_oracle_potential) and the sum of the runs' escape
+// probes; and, when probed, the reward along expert demonstrations (probe_rewards_on_experts).
 struct Outcomes {
-  Results success, end_potential, end_oracle_potential;
+  Results success, greedy_success, end_potential, end_oracle_potential;
   std::map<int, std::map<std::string, EscapeProbe>> escape, experts;
 };
 
 inline Outcomes outcomes(const std::vector<RunResult>& runs) {
-  Outcomes o{summarise(runs), summarise(runs, &RunResult::end_potential), summarise(runs, &RunResult::end_oracle_potential)};
+  Outcomes o{summarise(runs), summarise(runs, &RunResult::greedy_success), summarise(runs, &RunResult::end_potential),
+             summarise(runs, &RunResult::end_oracle_potential)};
   for (const auto& r : runs) o.escape[r.task][r.reward] += r.escape;
   return o;
 }
@@ -56,9 +57,9 @@ inline nlohmann::ordered_json escape_json(const EscapeProbe& p) {
 }
 
 // {task: {reward: {"mean", "std", "per_seed", "seeds"}}} of the success rates ("seeds": the PPO seed of each of
-// "per_seed"), each reward's entry also holding the same four of "end_potential" and "end_oracle_potential", its
-// "escape" probe (escape_json) and, when probed, its "experts" probe (escape_json: "stopped" counts the
-// demonstrations and "stops" the motion each starts in).
+// "per_seed"), each reward's entry also holding the same four of "greedy_success" (RunResult::greedy_success),
+// "end_potential" and "end_oracle_potential", its "escape" probe (escape_json) and, when probed, its "experts"
+// probe (escape_json: "stopped" counts the demonstrations and "stops" the motion each starts in).
 inline void write_results_json(const std::filesystem::path& path, const Outcomes& o) {
   auto summary = [](const Summary& s) {
     return nlohmann::ordered_json{{"mean", s.mean}, {"std", s.std}, {"per_seed", s.per_seed}, {"seeds", s.seeds}};
@@ -68,6 +69,7 @@ inline void write_results_json(const std::filesystem::path& path, const Outcomes
     auto& t = j[std::string(tw::task_names[std::size_t(task)])];
     for (const auto& [name, s] : rewards) {
       t[name] = summary(s);
+      t[name]["greedy_success"] = summary(o.greedy_success.at(task).at(name));
       t[name]["end_potential"] = summary(o.end_potential.at(task).at(name));
       t[name]["end_oracle_potential"] = summary(o.end_oracle_potential.at(task).at(name));
       t[name]["escape"] = escape_json(o.escape.at(task).at(name));

@@ -90,6 +90,10 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
       }
       CHECK(double(s["mean"]) == Approx(mean));
       CHECK(double(s["std"]) >= 0);
+      // The same evaluation episodes with the policy's most likely actions, per seed.
+      REQUIRE(s["greedy_success"]["per_seed"].size() == 2);
+      CHECK(s["greedy_success"]["seeds"] == nlohmann::json::array({0, 1}));
+      for (double x : s["greedy_success"]["per_seed"]) CHECK((x >= 0 && x <= 1));
       // Where the evaluation episodes end (OracleWatch), by the reward and by the oracle, per seed. The baselines'
       // potentials span [0, 1] along their demonstrations only; the oracle's spans it everywhere.
       INFO(task << ", " << reward);
@@ -277,6 +281,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
     CHECK(rl::shared_options_usage.find(name) != std::string_view::npos);
     refused("demo " + std::string(name) + " 1", 2, "unknown argument \"1\"");
   }
+  refused("demo --ppo-obs-norm 2", 2, "--ppo-obs-norm expects a number in [0, 1]");
   refused("demo --tasks all", 2, "unknown argument \"--tasks\"");     // experiment's own options
   refused("demo --per-task 5", 2, "unknown argument \"--per-task\"");  // demo trains no reward on task videos
   const rl::ExperimentOptions o = rl::experiment_options(
@@ -285,6 +290,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                           "--decoys", "12", "--skip-start-frame", "--in-order-motions", "--envs", "3",
                           "--ppo-lr", "1e-4", "--ppo-entropy", "0.05", "--ppo-entropy-final", "0.005",
                           "--ppo-epochs", "4", "--ppo-rollout", "64", "--ppo-minibatch", "32",
+                          "--ppo-gae-lambda", "0.98", "--ppo-obs-norm", "1",
                           "--escape-episodes", "3", "--expert-demonstrations", "5", "--advance-progress", "0.75",
                           "--lapse-progress", "0.4",
                           "--frame-size", "96", "--context-lag", "2", "--motion-context-only",
@@ -298,6 +304,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.experiment.ppo.epochs == 4);
   CHECK(o.experiment.ppo.steps_per_env == 64);
   CHECK(o.experiment.ppo.minibatch == 32);
+  CHECK(o.experiment.ppo.gae_lambda == 0.98);
+  CHECK(o.experiment.ppo.normalise_observations);
   CHECK(o.experiment.escape_episodes == 3);
   CHECK(o.experiment.expert_demonstrations == 5);
   CHECK(o.zoo.shaping_gamma == Approx(0.9f));
@@ -333,6 +341,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.mpe.calibrated_progress == 0);              // and WellPosedProgress{lambda_m}
   CHECK(paper.zoo.mpe.lambda_m == 0);                         // at the lambda_m of the measured range
   CHECK(paper.experiment.success_bonus == 1);                 // the sparse success reward of 1
+  CHECK(paper.experiment.ppo.gae_lambda == 0.95);             // PPO's GAE as SB3's
+  CHECK(!paper.experiment.ppo.normalise_observations);        // on raw observations
   CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts
   CHECK(!paper.zoo.skip_start_frame);                         // that keep their start frame
   CHECK(paper.zoo.decoys == 0);                               // and the arbitrary videos alone as l^n

@@ -2,6 +2,7 @@
 // within a bounded budget, a seed reproduces a run exactly, and evaluation reports every episode's end.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <memory>
 
 #include "ppo/ppo.hpp"
@@ -112,4 +113,36 @@ TEST_CASE("evaluation reports the end of every environment's one episode, while 
   });
   CHECK(ends == std::vector<int>(eval.size(), 1));
   CHECK(ended_successes / double(eval.size()) == Approx(success));
+}
+
+TEST_CASE("the observation normaliser keeps each feature's running mean and variance and clips", "[ppo]") {
+  rl::ObservationNormaliser norm(2);
+  victor::nn::Mat<float> a(3, 2), b(2, 2);
+  a << 1, 10, 2, 10, 3, 10;
+  b << 4, 10, 5, 10;
+  norm.update(a);
+  norm.update(b);
+  // Over the pooled five rows (VecNormalize's prior, a count of 1e-4, moves them by about 1e-4): feature 0 has
+  // mean 3 and population variance 2; feature 1 is constant.
+  CHECK(norm.feature(0).mean == Approx(3).epsilon(1e-3));
+  CHECK(norm.feature(0).var == Approx(2).epsilon(1e-3));
+  CHECK(norm.feature(1).mean == Approx(10).epsilon(1e-3));
+  CHECK(norm.feature(1).var < 1e-2);  // what is left of the prior's variance of 1 and mean of 0
+  victor::nn::Mat<float> x(2, 2), out;
+  x << 5, 10, -100, 10.5;
+  norm.apply(x, out);
+  CHECK(out(0, 0) == Approx((5 - norm.feature(0).mean) / std::sqrt(norm.feature(0).var + 1e-8)));
+  CHECK(out(1, 0) == -10.f);  // clipped
+  CHECK(std::abs(out(0, 1)) < 0.1f);  // the constant feature at its value reads near 0
+  CHECK(out(1, 1) == 10.f);  // and off it, far outside its spread, is clipped
+}
+
+TEST_CASE("PPO on normalised observations learns to reach and trains otherwise than on raw ones", "[ppo]") {
+  rl::PpoConfig normalised;
+  normalised.normalise_observations = true;
+  double best = 0;
+  for (std::uint64_t seed = 1; seed <= 3 && best < 0.9; ++seed)
+    best = std::max(best, train_reach(seed, 40000, normalised).success);
+  CHECK(best >= 0.9);
+  CHECK(train_reach(5, 2048, normalised).returns != train_reach(5, 2048).returns);
 }

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "actor_critic.hpp"
+#include "observation_normaliser.hpp"
 #include "victor/reward/normalization.hpp"
 
 namespace victor::rl {
@@ -38,6 +39,8 @@ concept VecEnv = requires(E& e, Mat<float>& obs, std::span<const int> actions, V
 };
 
 struct PpoConfig {
+  // SB3's GAE lambda. 0.98, which sees further past a fall of the reward, took victor's 11-task sum (3 PPO seeds,
+  // video set 0) from 5.42 to 3.82 and victor-oracle's from 10.45 to 9.95; 1.0 took the oracle's to 8.27.
   double lr = 3e-3, gamma = 0.99, gae_lambda = 0.95;
   double clip = 0.2, entropy = 0.01, value = 0.5, max_grad_norm = 0.5;
   // When set, the entropy bonus moves linearly with the steps taken, from `entropy` at the start to this at the
@@ -50,6 +53,13 @@ struct PpoConfig {
   int minibatch = 256;
   std::vector<int> hidden = {64, 64};
   bool normalise_rewards = true;
+  // VecNormalize's other half, on by default in SB3: the policy and value read each feature of the
+  // observation shifted and scaled by its running statistics over training (ObservationNormaliser). Off: on
+  // the toy world (3 PPO seeds, video set 0) it took victor's 11-task success sum from 5.42 to 3.35 and
+  // victor-oracle's from 10.45 to 9.36 (issue 5's notes). A likely cause: a flag that stays 0 for most of
+  // training (the block held, the light on) has a variance near 0, so the first times it turns 1 the networks
+  // read the clip, 10.
+  bool normalise_observations = false;
 };
 
 // Reported after every update.
@@ -64,7 +74,9 @@ class Ppo {
  public:
   Ppo(const PpoConfig& config, int obs_dim, int actions, std::uint64_t seed)
       : config_(config), rng_(seed), model_(ActorCriticShape{obs_dim, actions, config.hidden}, rng_),
-        params_(model_.parameters()), adam_{.lr = config.lr}, adam_state_(adam_.make_state(params_)) {}
+        params_(model_.parameters()), adam_{.lr = config.lr}, adam_state_(adam_.make_state(params_)) {
+    if (config.normalise_observations) observations_.emplace(obs_dim);
+  }
 
   Ppo(const Ppo&) = delete;  // params_ points into model_
   Ppo& operator=(const Ppo&) = delete;
@@ -83,8 +95,9 @@ class Ppo {
     const RewardNormalization normalisation{.gamma = static_cast<float>(config_.gamma)};
     auto normaliser = normalisation.make_state(static_cast<std::size_t>(n));
     std::vector<StepInfo> infos(static_cast<std::size_t>(n));
-    Mat<float> obs;
+    Mat<float> obs, input;
     env.reset(obs);
+    if (observations_) observations_->update(obs);
     Rollout ro;
     ro.obs.resize(T * n, d);
     ro.actions.resize(static_cast<std::size_t>(T * n));
@@ -104,17 +117,19 @@ class Ppo {
       double return_sum = 0;
       int successes = 0;
       for (int t = 0; t < T; ++t) {
-        model_.forward(obs, tape);
+        const Mat<float>& x = policy_input(obs, input);
+        model_.forward(x, tape);
         log_softmax(tape.logits, probs, log_probs);
         for (int i = 0; i < n; ++i) {
           const int a = sample_categorical(&probs(i, 0), static_cast<int>(probs.cols()), rng_.uniform());
           actions[static_cast<std::size_t>(i)] = a;
-          ro.obs.row(t * n + i) = obs.row(i);
+          ro.obs.row(t * n + i) = x.row(i);
           ro.actions[static_cast<std::size_t>(t * n + i)] = a;
           ro.log_probs(t * n + i) = log_probs(i, a);
           ro.values(t * n + i) = tape.values(i, 0);
         }
         env.step(actions, step);
+        if (observations_) observations_->update(step.obs);
         for (int i = 0; i < n; ++i) {
           const auto k = static_cast<std::size_t>(i);
           done[k] = step.terminated[k] || step.truncated[k];
@@ -134,7 +149,7 @@ class Ppo {
         }
         obs = step.obs;
       }
-      model_.forward(obs, tape);
+      model_.forward(policy_input(obs, input), tape);
       advantages(ro, tape.values, n, T);
       update(ro, entropy_at(static_cast<double>(steps) / static_cast<double>(total_steps)));
       steps += static_cast<long>(T) * n;
@@ -154,7 +169,7 @@ class Ppo {
   template <VecEnv E>
   double evaluate(E& env, bool greedy, const std::function<void(std::size_t)>& on_end = {}) {
     const auto n = env.size();
-    Mat<float> obs, probs, log_probs;
+    Mat<float> obs, input, probs, log_probs;
     env.reset(obs);
     std::vector<std::uint8_t> finished(n, 0);
     std::vector<int> actions(n);
@@ -162,7 +177,7 @@ class Ppo {
     VecStep step;
     ActorCritic::Tape tape;
     while (finished_count < n) {
-      model_.forward(obs, tape);
+      model_.forward(policy_input(obs, input), tape);
       log_softmax(tape.logits, probs, log_probs);
       for (std::size_t i = 0; i < n; ++i) {
         const auto r = static_cast<Eigen::Index>(i);
@@ -202,12 +217,21 @@ class Ppo {
     }
   }
 
+  // What the networks read of raw observations: themselves, or normalised into `scratch` by the statistics so far
+  // (frozen outside training).
+  const Mat<float>& policy_input(const Mat<float>& obs, Mat<float>& scratch) const {
+    if (!observations_) return obs;
+    observations_->apply(obs, scratch);
+    return scratch;
+  }
+
   // A time-limit end is not a real end: add gamma·V(final observation), as SB3 does.
   void bootstrap_truncated(VecStep& step, ActorCritic::Tape& tape) {
     bool any = false;
     for (auto t : step.truncated) any = any || t;
     if (!any) return;
-    model_.forward(step.final_obs, tape);
+    Mat<float> input;
+    model_.forward(policy_input(step.final_obs, input), tape);
     for (std::size_t i = 0; i < step.truncated.size(); ++i)
       if (step.truncated[i] && !step.terminated[i])
         step.reward[i] += static_cast<float>(config_.gamma) * tape.values(static_cast<Eigen::Index>(i), 0);
@@ -289,6 +313,7 @@ class Ppo {
   nn::Parameters<float> params_;
   nn::Adam adam_;
   nn::AdamState<float> adam_state_;
+  std::optional<ObservationNormaliser> observations_;  // when PpoConfig::normalise_observations
 };
 
 }  // namespace victor::rl

@@ -22,11 +22,12 @@ struct ExperimentOptions {
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
 // options joined with these (shared_options), so that none can be missing from one command's list. The number of
 // task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
-inline constexpr std::array<std::string_view, 30> shared_option_names = {
+inline constexpr std::array<std::string_view, 32> shared_option_names = {
     "--steps-scale",       "--threads",           "--envs",               "--eval-episodes", "--escape-episodes",
     "--expert-demonstrations",
     "--ppo-lr",            "--ppo-entropy",       "--ppo-entropy-final",  "--ppo-epochs",    "--ppo-rollout",
-    "--ppo-minibatch",     "--per-motion",        "--handover-starts",    "--decoys",        "--reward-steps",
+    "--ppo-minibatch",     "--ppo-gae-lambda",    "--ppo-obs-norm",       "--per-motion",    "--handover-starts",
+    "--decoys",            "--reward-steps",
     "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
     "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--context-lag", "--anchor",
     "--progress-ema", "--lambda-m", "--success-bonus", "--seed"};
@@ -37,7 +38,7 @@ inline constexpr std::string_view shared_options_usage =
     "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] "
     "[--expert-demonstrations N] [--ppo-lr X] "
     "[--ppo-entropy X [--ppo-entropy-final X]] [--ppo-epochs N] [--ppo-rollout N] [--ppo-minibatch N] "
-    "[--success-bonus B] "
+    "[--ppo-obs-norm 0|1] [--ppo-gae-lambda X] [--success-bonus B] "
     "[--per-motion N] [--handover-starts Q] [--skip-start-frame] [--decoys N] [--reward-steps N] "
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
     "[--anchor W [--anchor-to-go | --anchor-elapsed]] "
@@ -68,6 +69,8 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   ppo.epochs = a.number("--ppo-epochs", ppo.epochs, 1, 1000);
   ppo.steps_per_env = a.number("--ppo-rollout", ppo.steps_per_env, 1, 100000);
   ppo.minibatch = a.number("--ppo-minibatch", ppo.minibatch, 1, 1000000);
+  ppo.gae_lambda = a.number("--ppo-gae-lambda", ppo.gae_lambda, 0.0, 1.0);
+  ppo.normalise_observations = a.number("--ppo-obs-norm", int(ppo.normalise_observations), 0, 1) == 1;
   o.experiment.success_bonus = float(a.number("--success-bonus", double(o.experiment.success_bonus), 0.0, 1e6));
   o.zoo.per_motion = a.number("--per-motion", o.zoo.per_motion, 3, 10000);
   o.zoo.handover_starts = a.number("--handover-starts", o.zoo.handover_starts, 0.0, 1.0);
