@@ -1,5 +1,5 @@
-// Toy-world throughput: renderer frames per second at the encoders' sizes (64x64, 224x224), one
-// core, and world steps per second for the policies' environment loop.
+// Toy-world throughput: renderer frames per second at the encoders' sizes (64x64, 224x224), of one camera view
+// or two stacked (the rl example's --views 2), one core, and world steps per second for the policies' loop.
 #include <benchmark/benchmark.h>
 
 #include <vector>
@@ -20,7 +20,7 @@ const std::vector<World>& scene() {
 
 void BM_toyworld_render(benchmark::State& state) {
   const int size = int(state.range(0));
-  const Renderer renderer(size, size);
+  const Renderer renderer(size, size, int(state.range(1)));
   std::vector<std::uint8_t> pixels(renderer.frame_bytes());
   const auto& frames = scene();
   std::size_t i = 0;
@@ -32,7 +32,7 @@ void BM_toyworld_render(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
   state.SetLabel("frames");
 }
-BENCHMARK(BM_toyworld_render)->Arg(64)->Arg(224);
+BENCHMARK(BM_toyworld_render)->ArgsProduct({{64, 224}, {1, 2}})->ArgNames({"size", "views"});
 
 void BM_toyworld_step(benchmark::State& state) {
   World w;

@@ -104,7 +104,7 @@ namespace detail {
 // probe_escape and probe_experts: each of `episodes` (at least two worlds each, so that its last world's potential
 // is a step's) is replayed with its experts' continuation from its last world appended.
 inline EscapeProbe probe_continuations(int task, std::span<const std::vector<tw::World>> episodes,
-                                       RewardFunction& reward, RewardFunction& oracle, int frame_size,
+                                       RewardFunction& reward, RewardFunction& oracle, tw::FrameFormat frame,
                                        std::uint64_t seed) {
   EscapeProbe probe;
   std::vector<std::vector<tw::World>> videos;
@@ -124,8 +124,8 @@ inline EscapeProbe probe_continuations(int task, std::span<const std::vector<tw:
   }
   if (videos.empty()) return probe;
   std::vector<std::vector<std::optional<MotionId>>> reads;
-  const auto by_reward = replay_potentials(reward, videos, task, frame_size, &reads);
-  const auto by_oracle = replay_potentials(oracle, videos, task, frame_size);
+  const auto by_reward = replay_potentials(reward, videos, task, frame, &reads);
+  const auto by_oracle = replay_potentials(oracle, videos, task, frame);
   const tw::SchemaMap schema(*schemas::paper_sim());
   for (std::size_t v = 0; v < videos.size(); ++v) {
     // phi of world t is at t - 1; the episode's last world is t0, an episode has at least one step.
@@ -165,19 +165,19 @@ inline EscapeProbe probe_continuations(int task, std::span<const std::vector<tw:
 // its experts' continuation (expert_continuation, seeded from `seed`) appended, by `reward` and by `oracle`, and
 // every continuation step adds the change of both potentials to the motion the expert performs.
 inline EscapeProbe probe_escape(int task, std::span<const std::vector<tw::World>> episodes, RewardFunction& reward,
-                                RewardFunction& oracle, int frame_size, std::uint64_t seed) {
+                                RewardFunction& oracle, tw::FrameFormat frame, std::uint64_t seed) {
   for (std::size_t e = 0; e < episodes.size(); ++e)
     if (episodes[e].size() < 2)
       throw shape_error("probe_escape: episode " + std::to_string(e) + " has " + std::to_string(episodes[e].size()) +
                         " worlds; an episode has its start and at least one step");
-  return detail::probe_continuations(task, episodes, reward, oracle, frame_size, seed);
+  return detail::probe_continuations(task, episodes, reward, oracle, frame, seed);
 }
 
 // The same probe along `demonstrations` expert videos of the whole task, each from a start of the task's own
 // (TaskEnv's reset, seeded from `seed`): no policy is needed, so it measures the reward alone. A reward that falls
 // along the experts' way from the start sets walls in any policy's way; the oracle's never falls there.
 inline EscapeProbe probe_experts(int task, int demonstrations, RewardFunction& reward, RewardFunction& oracle,
-                                 int frame_size, std::uint64_t seed) {
+                                 tw::FrameFormat frame, std::uint64_t seed) {
   if (demonstrations < 0)
     throw shape_error("probe_experts: " + std::to_string(demonstrations) + " demonstrations, expected 0 or more");
   std::vector<std::vector<tw::World>> starts;
@@ -186,7 +186,7 @@ inline EscapeProbe probe_experts(int task, int demonstrations, RewardFunction& r
     w.reset(tw::task(task).initial, tw::Rng::derive(seed, std::uint64_t(k)));
     starts.push_back({w, w});  // the start is the episode's first observation and, scored again, its first step's
   }
-  return detail::probe_continuations(task, starts, reward, oracle, frame_size, tw::Rng::derive(seed, 0xE4));
+  return detail::probe_continuations(task, starts, reward, oracle, frame, tw::Rng::derive(seed, 0xE4));
 }
 
 }  // namespace victor::rl

@@ -84,7 +84,7 @@ inline RunResult run_policy_learning(int task, const std::string& reward, int se
   const auto start = std::chrono::steady_clock::now();
   RunResult r{task, reward, seed};
   TaskEnvConfig env_config{.task = task, .envs = s.envs, .success_bonus = s.success_bonus,
-                           .frame_size = zoo.frame_size(), .seed = std::uint64_t(seed) * 1000003 + std::uint64_t(task)};
+                           .frame = zoo.frame(), .seed = std::uint64_t(seed) * 1000003 + std::uint64_t(task)};
   TaskEnv env(env_config, zoo.make(reward, task));
   Ppo ppo(s.ppo, env.obs_dim(), env.actions(), std::uint64_t(seed) * 7777 + 1);
   const long budget = std::max<long>(long(s.ppo.steps_per_env) * long(s.envs),
@@ -113,7 +113,7 @@ inline RunResult run_policy_learning(int task, const std::string& reward, int se
   TaskEnv greedy_eval(greedy_config, zoo.make(reward, task));
   r.greedy_success = ppo.evaluate(greedy_eval, true);
   if (!failed.empty())
-    r.escape = probe_escape(task, failed, *zoo.make(reward, task), *zoo.make("victor-oracle", task), zoo.frame_size(),
+    r.escape = probe_escape(task, failed, *zoo.make(reward, task), *zoo.make("victor-oracle", task), zoo.frame(),
                             eval_config.seed + 0xE5CA);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
@@ -180,7 +180,7 @@ inline std::vector<RunResult> run_experiment(const std::vector<int>& tasks, cons
 inline EscapeProbe probe_on_experts(int task, const std::string& reward, const RewardZoo& zoo,
                                     const ExperimentSettings& s) {
   return probe_experts(task, s.expert_demonstrations, *zoo.make(reward, task), *zoo.make("victor-oracle", task),
-                       zoo.frame_size(), 0xD3E0 + std::uint64_t(task));
+                       zoo.frame(), 0xD3E0 + std::uint64_t(task));
 }
 
 // probe_on_experts of every task with every reward, on `threads` threads.

@@ -18,7 +18,7 @@ namespace victor::rl {
 // potentials are dropped. With `reads`, (*reads)[i][t - 1] is the motion the reward read at that step
 // (RewardFunction::motion_read).
 inline std::vector<std::vector<float>> replay_potentials(
-    RewardFunction& reward, std::span<const std::vector<tw::World>> videos, int task, int frame_size,
+    RewardFunction& reward, std::span<const std::vector<tw::World>> videos, int task, tw::FrameFormat frame,
     std::vector<std::vector<std::optional<MotionId>>>* reads = nullptr) {
   const std::size_t n = videos.size();
   std::size_t longest = 0;
@@ -27,7 +27,7 @@ inline std::vector<std::vector<float>> replay_potentials(
     longest = std::max(longest, v.size());
   }
   std::vector<WorldObserver> observers;
-  for (std::size_t i = 0; i < n; ++i) observers.emplace_back(frame_size);
+  for (std::size_t i = 0; i < n; ++i) observers.emplace_back(frame);
   std::vector<Observation> obs(n);
   std::vector<float> rewards(n), potentials(n);
   std::vector<std::vector<float>> out(n);
@@ -56,11 +56,11 @@ inline std::vector<std::vector<float>> replay_potentials(
 // phi(o_t) of a reward function along a video of world snapshots, for one task, o_0 included: the video's first
 // world starts the episode and is also scored as its first step.
 inline std::vector<double> potential_curve(RewardFunction& reward, const std::vector<tw::World>& frames, int task,
-                                           int frame_size) {
+                                           tw::FrameFormat frame) {
   if (frames.empty()) throw shape_error("potential_curve: the video has no world");
   std::vector<tw::World> video{frames.front()};
   video.insert(video.end(), frames.begin(), frames.end());
-  const std::vector<float> phi = replay_potentials(reward, std::span(&video, 1), task, frame_size).front();
+  const std::vector<float> phi = replay_potentials(reward, std::span(&video, 1), task, frame).front();
   return {phi.begin(), phi.end()};
 }
 

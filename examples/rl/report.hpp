@@ -304,7 +304,7 @@ inline plot::Chart potential_chart(const std::string& title, const std::vector<t
     const auto reward = zoo.make(name, task);
     plot::Series s;
     s.label = name;
-    s.y = potential_curve(*reward, frames, task, zoo.frame_size());
+    s.y = potential_curve(*reward, frames, task, zoo.frame());
     for (std::size_t k = 0; k < s.y.size(); ++k) s.x.push_back(double(k));
     c.series.push_back(std::move(s));
   }

@@ -47,7 +47,8 @@ class RewardFunction {
 // frame and boxes, and the oracle motion annotation (for `victor-oracle`).
 class WorldObserver {
  public:
-  explicit WorldObserver(int frame_size) : observer_(*schemas::paper_sim(), frame_size, frame_size) {}
+  explicit WorldObserver(tw::FrameFormat frame)
+      : observer_(*schemas::paper_sim(), frame.size, frame.size, frame.views) {}
   void observe(const tw::World& w, int task, bool success, const RewardFunction& reward, Observation& out) {
     std::optional<std::pair<tw::Motion, float>> motion;
     if (reward.needs_motion()) motion = tw::task_motion_at(task, w);
@@ -63,7 +64,7 @@ struct TaskEnvConfig {
   std::size_t envs = 16;
   int horizon = 0;            // steps per episode; 0 = from the task's expert (see default_horizon)
   float success_bonus = 1.f;  // the sparse success signal on top of the shaping (§5.2)
-  int frame_size = 64;
+  tw::FrameFormat frame;
   std::uint64_t seed = 0;
   // Keep the worlds of each environment's last finished episode (TaskEnv::last_episode), e.g. to replay where
   // evaluation episodes end (escape_probe.hpp).
@@ -88,7 +89,7 @@ class TaskEnv {
         episode_(config.envs), last_episode_(config.envs) {
     tw::task(config.task);  // validates the index
     if (config_.horizon <= 0) config_.horizon = default_horizon(config.task);
-    for (std::size_t i = 0; i < config.envs; ++i) observers_.emplace_back(config.frame_size);
+    for (std::size_t i = 0; i < config.envs; ++i) observers_.emplace_back(config.frame);
     obs_.resize(config.envs);
   }
 

@@ -74,10 +74,10 @@ void expert_motion_videos(tw::Motion motion, int per_motion, std::uint64_t seed,
 // `per_motion` successful expert videos of every motion, each from a random valid start; a `handover` share of
 // them (drawn per video) starts where another object's stage has just ended (toyworld::handover_start). With
 // `skip_start` (ZooSettings::skip_start_frame) each video begins at its first command's frame, 3 frames or more.
-inline VideoSet motion_videos(const Schema& schema, int per_motion, int size, std::uint64_t seed,
+inline VideoSet motion_videos(const Schema& schema, int per_motion, tw::FrameFormat frame, std::uint64_t seed,
                               double handover = 0, bool skip_start = false) {
   VideoSet set;
-  const tw::Renderer renderer(size, size);
+  const tw::Renderer renderer(frame);
   const tw::SchemaMap map(schema);
   for (int m = 0; m < tw::motion_count; ++m) {
     const auto motion = tw::Motion(m);
@@ -96,9 +96,10 @@ inline VideoSet motion_videos(const Schema& schema, int per_motion, int size, st
   return set;
 }
 
-inline VideoSet arbitrary_videos(const Schema& schema, int count, int length, int size, std::uint64_t seed) {
+inline VideoSet arbitrary_videos(const Schema& schema, int count, int length, tw::FrameFormat frame,
+                                 std::uint64_t seed) {
   VideoSet set;
-  const tw::Renderer renderer(size, size);
+  const tw::Renderer renderer(frame);
   const tw::SchemaMap map(schema);
   for (int i = 0; i < count; ++i)
     set.add(tw::run_arbitrary(tw::Rng::derive(seed, std::uint64_t(i)), length), arbitrary_motion, renderer, map);
@@ -108,8 +109,9 @@ inline VideoSet arbitrary_videos(const Schema& schema, int count, int length, in
 // Beyond the paper (ZooSettings::decoys): appends to `set`, as arbitrary movement that mimics its motion
 // (TrainingVideo::mimics), `per_motion` decoys (toyworld::run_decoy) of every motion that has them, each of a
 // fresh expert video from a random start.
-inline void add_decoy_videos(VideoSet& set, const Schema& schema, int per_motion, int size, std::uint64_t seed) {
-  const tw::Renderer renderer(size, size);
+inline void add_decoy_videos(VideoSet& set, const Schema& schema, int per_motion, tw::FrameFormat frame,
+                             std::uint64_t seed) {
+  const tw::Renderer renderer(frame);
   const tw::SchemaMap map(schema);
   for (int m = 0; m < tw::motion_count; ++m) {
     const auto motion = tw::Motion(m);
@@ -123,9 +125,9 @@ inline void add_decoy_videos(VideoSet& set, const Schema& schema, int per_motion
 }
 
 // `per_task` successful expert demonstrations of every task, labelled with the task index.
-inline VideoSet task_videos(const Schema& schema, int per_task, int size, std::uint64_t seed) {
+inline VideoSet task_videos(const Schema& schema, int per_task, tw::FrameFormat frame, std::uint64_t seed) {
   VideoSet set;
-  const tw::Renderer renderer(size, size);
+  const tw::Renderer renderer(frame);
   const tw::SchemaMap map(schema);
   for (int t = 0; t < tw::task_count; ++t) {
     int made = 0;

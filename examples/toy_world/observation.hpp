@@ -46,7 +46,9 @@ class SchemaMap {
 // Owns what an Observation points to: render, ground-truth states and boxes, optional oracle motion.
 class Observer {
  public:
-  Observer(const Schema& schema, int width, int height) : map_(schema), renderer_(width, height) {}
+  // Frames of `views` views of width x height each (Renderer).
+  Observer(const Schema& schema, int width, int height, int views = 1)
+      : map_(schema), renderer_(width, height, views) {}
 
   // The observation of `w`, valid until the next call. `motion` is the oracle annotation (toy-world
   // motion and progress) when known; `success` is the environment's success signal.

@@ -1,4 +1,4 @@
-// Rasteriser of the toy world (see render.hpp). The camera is a cabinet projection looking at the
+// Rasteriser of the toy world (see render.hpp). Each camera is a cabinet projection looking at the
 // table from the front: u = x, v = y0 + y*sy - z*sz, so every axis-aligned cuboid is two rectangles
 // (top face and front face), drawn back to front.
 #include "render.hpp"
@@ -11,7 +11,11 @@
 namespace victor::toyworld {
 
 namespace {
+// The front camera's v = v_origin + y*v_per_y - z*v_per_z, in image heights.
 constexpr double v_origin = 0.28, v_per_y = 0.68, v_per_z = 0.55;
+// The second view's steeper camera: a move along the front camera's line of sight, (0, 0.55, 0.68), shifts
+// it by 0.37 image heights per unit, where the front camera sees only the gripper's shadow move.
+constexpr double high_v_origin = 0.03, high_v_per_y = 0.92, high_v_per_z = 0.2;
 
 constexpr Rgb wall{64, 70, 86}, table{206, 184, 146}, shadow{150, 132, 104};
 constexpr Rgb cabinet{150, 96, 52}, tray_rim{178, 118, 66}, tray_inside{88, 54, 28}, drawer_panel{170, 110, 60},
@@ -39,11 +43,12 @@ bool block_seen(const World& w) {
 }  // namespace
 
 struct Renderer::Canvas {
-  std::uint8_t* px;
-  int w, h;
+  std::uint8_t* px;  // the view's first row
+  int w, h;          // the view's size
+  double o = v_origin, vy = v_per_y, vz = v_per_z;
 
   double u(double x) const { return x * w; }
-  double v(double y, double z) const { return (v_origin + y * v_per_y - z * v_per_z) * h; }
+  double v(double y, double z) const { return (o + y * vy - z * vz) * h; }
 
   void rect(double u0, double v0, double u1, double v1, Rgb c) const {
     const int x0 = std::clamp(int(u0 + 0.5), 0, w), x1 = std::clamp(int(u1 + 0.5), 0, w);
@@ -65,7 +70,7 @@ struct Renderer::Canvas {
   }
   // A horizontal disc of radius r at height z, seen as an ellipse.
   void disc(double x, double y, double z, double r, Rgb c) const {
-    const double cu = u(x), cv = v(y, z), ru = r * w, rv = r * v_per_y * h;
+    const double cu = u(x), cv = v(y, z), ru = r * w, rv = r * vy * h;
     const int x0 = std::clamp(int(cu - ru), 0, w), x1 = std::clamp(int(cu + ru) + 1, 0, w);
     const int y0 = std::clamp(int(cv - rv), 0, h), y1 = std::clamp(int(cv + rv) + 1, 0, h);
     const double iu = 1.0 / (ru * ru), iv = 1.0 / (rv * rv);
@@ -84,20 +89,39 @@ struct Renderer::Canvas {
   }
 };
 
-Renderer::Renderer(int width, int height) : width_(width), height_(height) {
+namespace {
+// The whole image's height, once the view's size and the number of views are known to be valid.
+int stacked_height(int width, int height, int views) {
   if (width < 8 || height < 8 || width > 8192 || height > 8192)
     throw shape_error("Renderer: image size " + std::to_string(width) + "x" + std::to_string(height) +
                       ", expected 8..8192 pixels per side");
-  background_ = Image(width, height, 3);
-  const Canvas c{background_.pixels.data(), width, height};
-  c.rect(0, 0, width, c.v(0, 0), wall);
-  c.rect(0, c.v(0, 0), width, height, table);
-  c.cuboid(geom::lamp, lamp_post);
-  c.cuboid(geom::button_base, button_base);
-  c.cuboid(geom::cabinet, cabinet);
-  c.cuboid(geom::box_body, box_body);
-  const auto& b = geom::box_body;
-  c.rect(c.u(b.lo.x + 0.02), c.v(b.lo.y + 0.02, b.hi.z), c.u(b.hi.x - 0.02), c.v(b.hi.y - 0.02, b.hi.z), box_inside);
+  if (views < 1 || views > Renderer::max_views)
+    throw shape_error("Renderer: " + std::to_string(views) + " views, expected 1 (the front camera) or " +
+                      std::to_string(Renderer::max_views) + " (and a steeper one below it)");
+  return height * views;
+}
+}  // namespace
+
+Renderer::Renderer(int width, int height, int views)
+    : width_(width), height_(stacked_height(width, height, views)), view_height_(height) {
+  background_ = Image(width, height_, 3);
+  for (int view = 0; view < views; ++view) {
+    const Canvas c = canvas(background_.pixels.data(), view);
+    c.rect(0, 0, width, c.v(0, 0), wall);
+    c.rect(0, c.v(0, 0), width, height, table);
+    c.cuboid(geom::lamp, lamp_post);
+    c.cuboid(geom::button_base, button_base);
+    c.cuboid(geom::cabinet, cabinet);
+    c.cuboid(geom::box_body, box_body);
+    const auto& b = geom::box_body;
+    c.rect(c.u(b.lo.x + 0.02), c.v(b.lo.y + 0.02, b.hi.z), c.u(b.hi.x - 0.02), c.v(b.hi.y - 0.02, b.hi.z), box_inside);
+  }
+}
+
+Renderer::Canvas Renderer::canvas(std::uint8_t* px, int view) const {
+  Canvas c{px ? px + std::ptrdiff_t(view) * view_height_ * width_ * 3 : nullptr, width_, view_height_};
+  if (view == 1) c.o = high_v_origin, c.vy = high_v_per_y, c.vz = high_v_per_z;
+  return c;
 }
 
 void Renderer::render(const World& world, Image& out) const {
@@ -110,11 +134,10 @@ void Renderer::render(const World& world, std::span<std::uint8_t> out) const {
     throw shape_error("Renderer::render: buffer of " + std::to_string(out.size()) + " bytes, expected " +
                       std::to_string(frame_bytes()));
   std::memcpy(out.data(), background_.pixels.data(), frame_bytes());
-  Canvas c{out.data(), width_, height_};
-  draw_scene(world, c);
+  for (int view = 0; view < views(); ++view) draw_scene(world, canvas(out.data(), view));
 }
 
-void Renderer::draw_scene(const World& w, Canvas& c) const {
+void Renderer::draw_scene(const World& w, const Canvas& c) const {
   const double h = geom::block_half;
   const Vec3 g = w.gripper(), blk = w.block();
 
@@ -169,7 +192,7 @@ void Renderer::draw_scene(const World& w, Canvas& c) const {
 }
 
 GroundTruthBoxes Renderer::boxes(const World& w) const {
-  const Canvas c{nullptr, width_, height_};
+  const Canvas c = canvas(nullptr, 0);
   auto project = [&](const Cuboid& b) {
     return PixelBox{float(c.u(b.lo.x)), float(c.v(b.lo.y, b.hi.z)), float(c.u(b.hi.x)), float(c.v(b.hi.y, b.lo.z))};
   };
@@ -179,7 +202,7 @@ GroundTruthBoxes Renderer::boxes(const World& w) const {
   };
   auto clip = [&](PixelBox b) {
     b.x0 = std::clamp(b.x0, 0.f, float(width_)), b.x1 = std::clamp(b.x1, 0.f, float(width_));
-    b.y0 = std::clamp(b.y0, 0.f, float(height_)), b.y1 = std::clamp(b.y1, 0.f, float(height_));
+    b.y0 = std::clamp(b.y0, 0.f, float(view_height_)), b.y1 = std::clamp(b.y1, 0.f, float(view_height_));
     return b;
   };
   const double h = geom::block_half;
@@ -191,8 +214,9 @@ GroundTruthBoxes Renderer::boxes(const World& w) const {
   out[int(Object::box)] = clip(unite(project(geom::box_body), project(w.lid())));
   PixelBox light = unite(project(geom::lamp), project(geom::button_base));
   const double bulb_u = c.u(0.49), bulb_v = c.v(0.14, geom::lamp.hi.z), r = 0.085;
-  light = unite(light, {float(bulb_u - r * width_), float(bulb_v - r * v_per_y * height_), float(bulb_u + r * width_),
-                        float(bulb_v + r * v_per_y * height_)});
+  const double rv = r * v_per_y * view_height_;
+  light = unite(light,
+                {float(bulb_u - r * width_), float(bulb_v - rv), float(bulb_u + r * width_), float(bulb_v + rv)});
   out[int(Object::light)] = clip(light);
   PixelBox block = clip(project({{blk.x - h, blk.y - h, blk.z - h}, {blk.x + h, blk.y + h, blk.z + h}}));
   block.visible = block_seen(w);

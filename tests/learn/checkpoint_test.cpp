@@ -89,6 +89,41 @@ TEST_CASE("an MPE checkpoint keeps the motion context's lag and heads; files fro
   CHECK(read_mpe<PixelEncoder<float>>(old_context, "mpe.").progress_sees_context());
 }
 
+TEST_CASE("a conv MPE checkpoint keeps its input height; files from before it read as square", "[learn][checkpoint]") {
+  using Conv = MotionProgressModel<ConvEncoder<float>>;
+  nn::Rng rng(3);
+  test::SyntheticVideos v(1, 1, 0);
+  const auto& frames = v.motion[0].frames;
+  nn::Mat<float> f1, m1, p1, f2, m2, p2;
+  Conv::tape_type t1, t2;
+  for (int height : {0, 16}) {  // square, and twice as tall as wide (two camera views stacked)
+    INFO("input height " << height);
+    Conv m(ConvEncoder<float>({.input = 8, .input_height = height, .channels = {3}, .dim = 5}, rng), 6, {.hidden = {7}},
+           rng);
+    safetensors::Writer w;
+    write_mpe(w, m, "mpe.");
+    const Conv back = read_mpe<ConvEncoder<float>>(safetensors::from_bytes(w.to_bytes(), "conv"), "mpe.");
+    CHECK(back.encoder().config().input_height == height);
+    m.forward(frames, f1, m1, p1, t1);
+    back.forward(frames, f2, m2, p2, t2);
+    CHECK(p1 == p2);
+    if (height) continue;
+    auto before = to_json(m.encoder().config());  // as written before input_height
+    before.erase("input_height");
+    w.metadata("mpe.encoder", before.dump());
+    CHECK(read_mpe<ConvEncoder<float>>(safetensors::from_bytes(w.to_bytes(), "old"), "mpe.").encoder().input_height() ==
+          8);
+    for (const char* bad : {"100000", "-3", "\"tall\""}) {
+      INFO("input_height " << bad);
+      auto j = to_json(m.encoder().config());
+      j["input_height"] = nlohmann::json::parse(bad);
+      w.metadata("mpe.encoder", j.dump());
+      CHECK_THROWS_AS(read_mpe<ConvEncoder<float>>(safetensors::from_bytes(w.to_bytes(), "bad"), "mpe."),
+                      format_error);
+    }
+  }
+}
+
 TEST_CASE("bad MPE checkpoints give clear errors", "[learn][checkpoint]") {
   Model m = make_model(1);
   SECTION("wrong names") {

@@ -144,14 +144,21 @@ TEST_CASE("with the context on the motion head only, progress reads the single f
 }
 
 TEST_CASE("the convolutional encoder's im2col/col2im backward matches finite differences", "[learn][gradient]") {
-  for (const auto& w : {term_weights[0], term_weights[3]}) {
-    nn::Rng rng(6);
-    ConvEncoder<double> enc({.input = 7, .channels = {3, 4}, .kernel = 3, .stride = 2, .pad = 1, .hidden = {5}, .dim = 8}, rng);
-    MotionProgressModel<ConvEncoder<double>> model(enc, 6, {.hidden = {9}}, rng);
-    check_gradients(model, NegativeL2{}, w, 1e-5);  // many entries behind zero padding and ReLU are ~1e-7
-  }
+  // Square input, and a taller one (input_height: frames of camera views stacked), whose rows and columns differ.
+  for (int height : {0, 11})
+    for (const auto& w : {term_weights[0], term_weights[3]}) {
+      INFO("input height " << height);
+      nn::Rng rng(6);
+      ConvEncoder<double> enc({.input = 7, .input_height = height, .channels = {3, 4}, .kernel = 3, .stride = 2,
+                               .pad = 1, .hidden = {5}, .dim = 8},
+                              rng);
+      CHECK(enc.input_height() == (height ? height : 7));
+      MotionProgressModel<ConvEncoder<double>> model(enc, 6, {.hidden = {9}}, rng);
+      check_gradients(model, NegativeL2{}, w, 1e-5);  // many entries behind zero padding and ReLU are ~1e-7
+    }
   nn::Rng rng(1);
   CHECK_THROWS_AS(ConvEncoder<double>({.input = 2, .channels = {4}, .kernel = 5, .stride = 1, .pad = 0}, rng), shape_error);
+  CHECK_THROWS_AS(ConvEncoder<double>({.input = 8, .input_height = -1, .channels = {4}}, rng), shape_error);
 }
 
 TEST_CASE("a batch large enough for parallel blocks gives exact gradients and the same bits on any number of threads",

@@ -61,7 +61,7 @@ TEST_CASE("TaskEnv keeps each environment's last episode, and replaying it gives
   const rl::RewardZoo zoo(s, {"victor"}, nullptr);
   const int task = tw::task_index("open the drawer then open the light");
   constexpr int horizon = 12;
-  rl::TaskEnvConfig config{.task = task, .envs = 3, .horizon = horizon, .frame_size = zoo.frame_size(), .seed = 5};
+  rl::TaskEnvConfig config{.task = task, .envs = 3, .horizon = horizon, .frame = zoo.frame(), .seed = 5};
 
   rl::TaskEnv plain(config, zoo.make("victor", task));
   CHECK(plain.last_episode(0).empty());  // kept only when asked for
@@ -93,16 +93,16 @@ TEST_CASE("TaskEnv keeps each environment's last episode, and replaying it gives
     CHECK(env.world(i).gripper().x != starts[i].gripper().x);  // the environment has started again
     episodes.push_back(e);
   }
-  const auto replayed = rl::replay_potentials(*zoo.make("victor", task), episodes, task, zoo.frame_size());
+  const auto replayed = rl::replay_potentials(*zoo.make("victor", task), episodes, task, zoo.frame());
   for (std::size_t i = 0; i < env.size(); ++i) {
     REQUIRE(replayed[i].size() == given[i].size());
     for (std::size_t t = 0; t < given[i].size(); ++t) CHECK(replayed[i][t] == Approx(given[i][t]).margin(1e-6));
   }
   // A shorter video in the batch keeps its own length; an empty one is refused.
   episodes[1].resize(5);
-  CHECK(rl::replay_potentials(*zoo.make("victor", task), episodes, task, zoo.frame_size())[1].size() == 4);
+  CHECK(rl::replay_potentials(*zoo.make("victor", task), episodes, task, zoo.frame())[1].size() == 4);
   episodes[2].clear();
-  CHECK_THROWS_WITH(rl::replay_potentials(*zoo.make("victor", task), episodes, task, zoo.frame_size()),
+  CHECK_THROWS_WITH(rl::replay_potentials(*zoo.make("victor", task), episodes, task, zoo.frame()),
                     Catch::Contains("a video has no world"));
 }
 
@@ -138,7 +138,7 @@ TEST_CASE("the probe's rises are the oracle's own under the oracle, and the succ
   episodes.push_back(tw::run_task(task, 4).frames);  // a success, which is not probed
   const auto oracle = zoo.make("victor-oracle", task);
 
-  const rl::EscapeProbe same = rl::probe_escape(task, episodes, *zoo.make("victor-oracle", task), *oracle, 32, 1);
+  const rl::EscapeProbe same = rl::probe_escape(task, episodes, *zoo.make("victor-oracle", task), *oracle, {32}, 1);
   CHECK(same.stopped == int(starts.size()));
   CHECK(same.continued == same.stopped);
   CHECK(std::accumulate(same.stops.begin(), same.stops.end(), 0) == same.stopped);
@@ -156,7 +156,7 @@ TEST_CASE("the probe's rises are the oracle's own under the oracle, and the succ
   // The oracle reads at every step the motion its annotation places the world in, until the task is done.
   std::vector<std::vector<std::optional<victor::MotionId>>> reads;
   const tw::SchemaMap schema(*victor::schemas::paper_sim());
-  const auto phi = rl::replay_potentials(*oracle, episodes, task, 32, &reads);
+  const auto phi = rl::replay_potentials(*oracle, episodes, task, {32}, &reads);
   REQUIRE(reads.size() == episodes.size());
   for (std::size_t v = 0; v < episodes.size(); ++v) {
     REQUIRE(reads[v].size() == phi[v].size());
@@ -169,7 +169,7 @@ TEST_CASE("the probe's rises are the oracle's own under the oracle, and the succ
   }
   CHECK_FALSE(rl::SparseReward().motion_read(0));  // it reads no motion
 
-  const rl::EscapeProbe sparse = rl::probe_escape(task, episodes, *zoo.make("sparse", task), *oracle, 32, 1);
+  const rl::EscapeProbe sparse = rl::probe_escape(task, episodes, *zoo.make("sparse", task), *oracle, {32}, 1);
   double success = 0;
   for (const auto& m : sparse.motions) success += m.reward;
   CHECK(success == Approx(sparse.continued));  // 0 until the goal, then 1
@@ -181,7 +181,7 @@ TEST_CASE("the probe's rises are the oracle's own under the oracle, and the succ
   // A fall of 0.3 below the potential at the stop is one wall, at the motion of the experts' first step.
   const std::vector<std::vector<tw::World>> one{episodes.front()};
   WallReward walled(one.front().size() - 1);
-  const rl::EscapeProbe w = rl::probe_escape(task, one, walled, *oracle, 32, 1);
+  const rl::EscapeProbe w = rl::probe_escape(task, one, walled, *oracle, {32}, 1);
   REQUIRE(w.continued == 1);
   int walls = 0;
   double height = 0;
@@ -199,7 +199,7 @@ TEST_CASE("the probe's rises are the oracle's own under the oracle, and the succ
   for (const tw::Motion read : {stop_motion, other}) {
     INFO(tw::description(read));
     WallReward reading(one.front().size() - 1, schema.motion(read));
-    const rl::EscapeProbe r = rl::probe_escape(task, one, reading, *oracle, 32, 1);
+    const rl::EscapeProbe r = rl::probe_escape(task, one, reading, *oracle, {32}, 1);
     REQUIRE(rl::most_walled(r));
     const rl::MotionRise& m = r.motions[std::size_t(*rl::most_walled(r))];
     CHECK(m.top_read[std::size_t(read)] == 1);
@@ -219,7 +219,7 @@ TEST_CASE("the probe's rises are the oracle's own under the oracle, and the succ
   CHECK(rl::wall_count(two) == 3);
 
   episodes.push_back({episodes.front().front()});
-  CHECK_THROWS_WITH(rl::probe_escape(task, episodes, *oracle, *oracle, 32, 1),
+  CHECK_THROWS_WITH(rl::probe_escape(task, episodes, *oracle, *oracle, {32}, 1),
                     Catch::Contains("episode " + std::to_string(episodes.size() - 1) + " has 1 worlds"));
 }
 
@@ -231,7 +231,7 @@ TEST_CASE("probe_experts measures the reward along whole expert demonstrations f
 
   // Under the oracle: every demonstration starts in the task's first motion and reaches the goal, the potential
   // never falls, and the rises add up to the way from the start's potential (at least 0) to the goal's 1.
-  const rl::EscapeProbe same = rl::probe_experts(task, n, *zoo.make("victor-oracle", task), *oracle, 32, 3);
+  const rl::EscapeProbe same = rl::probe_experts(task, n, *zoo.make("victor-oracle", task), *oracle, {32}, 3);
   CHECK(same.stopped == n);
   CHECK(same.continued == n);
   CHECK(same.stops[int(tw::task(task).stages.front().motions.front())] == n);
@@ -252,8 +252,8 @@ TEST_CASE("probe_experts measures the reward along whole expert demonstrations f
                      same.motions[int(tw::Motion::push_button)].steps);
 
   // The same seed, the same demonstrations; another seed, other starts.
-  const rl::EscapeProbe again = rl::probe_experts(task, n, *oracle, *oracle, 32, 3);
-  const rl::EscapeProbe other = rl::probe_experts(task, n, *oracle, *oracle, 32, 4);
+  const rl::EscapeProbe again = rl::probe_experts(task, n, *oracle, *oracle, {32}, 3);
+  const rl::EscapeProbe other = rl::probe_experts(task, n, *oracle, *oracle, {32}, 4);
   CHECK(again.motions[int(tw::Motion::pull_drawer)].steps == same.motions[int(tw::Motion::pull_drawer)].steps);
   CHECK(again.motions[int(tw::Motion::pull_drawer)].oracle == same.motions[int(tw::Motion::pull_drawer)].oracle);
   CHECK(other.motions[int(tw::Motion::reach_closed_drawer_holder)].oracle !=
@@ -262,14 +262,14 @@ TEST_CASE("probe_experts measures the reward along whole expert demonstrations f
   // A reward that falls by 0.3 at the experts' first step sets one wall in each demonstration's way, at the task's
   // first motion.
   WallReward walled(1);
-  const rl::EscapeProbe w = rl::probe_experts(task, n, walled, *oracle, 32, 3);
+  const rl::EscapeProbe w = rl::probe_experts(task, n, walled, *oracle, {32}, 3);
   CHECK(rl::wall_count(w) == n);
   CHECK(rl::most_walled(w) == tw::task(task).stages.front().motions.front());
   double height = 0;
   for (const auto& m : w.motions) height += m.wall_height;
   CHECK(height == Approx(0.3 * n).margin(1e-5));
 
-  CHECK(rl::probe_experts(task, 0, *oracle, *oracle, 32, 3).stopped == 0);
-  CHECK_THROWS_WITH(rl::probe_experts(task, -1, *oracle, *oracle, 32, 3),
+  CHECK(rl::probe_experts(task, 0, *oracle, *oracle, {32}, 3).stopped == 0);
+  CHECK_THROWS_WITH(rl::probe_experts(task, -1, *oracle, *oracle, {32}, 3),
                     Catch::Contains("-1 demonstrations, expected 0 or more"));
 }

@@ -233,6 +233,8 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
            {"--frame-size 16", "--frame-size expects a number in [32, 256], got \"16\""},
            {"--frame-size 300", "--frame-size expects"},
            {"--frame-size 0", "--frame-size expects"},
+           {"--views 3", "--views expects a number in [1, 2], got \"3\""},
+           {"--views 0", "--views expects"},
            {"--context-lag -1", "--context-lag expects"},
            {"--anchor -1", "--anchor expects a number in [0, 1000], got \"-1\""},
            // --calibrated-motions: only with --calibrated-progress, with a motion, and each a motion of the schema.
@@ -293,7 +295,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                           "--ppo-gae-lambda", "0.98", "--ppo-obs-norm", "1",
                           "--escape-episodes", "3", "--expert-demonstrations", "5", "--advance-progress", "0.75",
                           "--lapse-progress", "0.4",
-                          "--frame-size", "96", "--context-lag", "2", "--motion-context-only",
+                          "--frame-size", "96", "--views", "2", "--context-lag", "2", "--motion-context-only",
                           "--anchor", "2", "--anchor-elapsed", "--progress-ema", "0.75", "--lambda-m", "12.5",
                           "--success-bonus", "36"},
                          {"--out"}));
@@ -322,6 +324,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.mpe.lapse_progress == 0.4f);
   CHECK(o.zoo.frame == 96);  // the videos, the environments' frames and the MPE's input alike
   CHECK(o.zoo.mpe.encoder.input == 96);
+  CHECK(o.zoo.views == 2);
+  CHECK(o.zoo.mpe.encoder.input_height == 192);  // the two views stacked
   CHECK(o.zoo.mpe.heads.context_lag == 2);
   CHECK(!o.zoo.mpe.heads.progress_context);  // the motion head alone reads the context
   CHECK(o.zoo.mpe.train.weights.anchor == 2);
@@ -346,6 +350,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.handover_starts == 0);                      // and motion videos from random starts
   CHECK(!paper.zoo.skip_start_frame);                         // that keep their start frame
   CHECK(paper.zoo.decoys == 0);                               // and the arbitrary videos alone as l^n
+  CHECK(paper.zoo.views == 1);                                // one camera
+  CHECK(paper.zoo.mpe.encoder.input_height == 0);             // read square
   CHECK(!paper.zoo.mpe.selection.in_order);                   // and motion* per frame, at any candidate
   CHECK(paper.zoo.mpe.advance_progress == 0);
   CHECK(paper.zoo.mpe.lapse_progress == 0);
@@ -411,14 +417,14 @@ TEST_CASE("the zoo's ensemble averages the potentials of its MPE candidates", "[
   CHECK(log.str().find("averaging the potentials of all 2 candidates") != std::string::npos);
   const int task = tw::task_index("pick the blue block");
   const std::vector<tw::World> frames = tw::run_task(task, 3).frames;
-  const std::vector<double> mean = rl::potential_curve(*ensemble.make("victor", task), frames, task, s.frame);
+  const std::vector<double> mean = rl::potential_curve(*ensemble.make("victor", task), frames, task, {s.frame});
   std::vector<std::vector<double>> alone;
   for (int k : {0, 1}) {
     rl::ZooSettings one = s;
     one.mpe.candidates = 1;
     one.mpe.train.seed = rl::candidate_seed(s.mpe, k);
     const auto reward = rl::RewardZoo(one, {"victor"}, nullptr).make("victor", task);
-    alone.push_back(rl::potential_curve(*reward, frames, task, s.frame));
+    alone.push_back(rl::potential_curve(*reward, frames, task, {s.frame}));
   }
   REQUIRE(mean.size() == frames.size());
   REQUIRE(alone[0].size() == mean.size());
@@ -444,7 +450,7 @@ TEST_CASE("the zoo's halves of the ceiling read motion as victor-oracle and as v
     CHECK(reward->needs_frames() == (name != "victor-oracle"));
     CHECK(reward->needs_motion() == (name != "victor"));
     std::vector<std::vector<std::optional<victor::MotionId>>> r;
-    phi.push_back(rl::replay_potentials(*reward, video, task, s.frame, &r).front());
+    phi.push_back(rl::replay_potentials(*reward, video, task, {s.frame}, &r).front());
     reads.push_back(r.front());
   }
   CHECK(reads[2] == reads[1]);  // oracle motion: the annotation's motion on every frame
@@ -466,8 +472,8 @@ TEST_CASE("the zoo's victor with held progress reads the paper's motion* and nev
   const int task = tw::task_index("move the blue block to the drawer");
   const std::vector<std::vector<tw::World>> video = {tw::run_task(task, 3).frames};
   std::vector<std::vector<std::optional<victor::MotionId>>> paper_reads, held_reads;
-  const auto phi = rl::replay_potentials(*paper.make("victor", task), video, task, s.frame, &paper_reads).front();
-  const auto kept = rl::replay_potentials(*held.make("victor", task), video, task, s.frame, &held_reads).front();
+  const auto phi = rl::replay_potentials(*paper.make("victor", task), video, task, {s.frame}, &paper_reads).front();
+  const auto kept = rl::replay_potentials(*held.make("victor", task), video, task, {s.frame}, &held_reads).front();
   CHECK(held_reads == paper_reads);
   REQUIRE(kept.size() == phi.size());
   int above = 0;
@@ -487,22 +493,51 @@ TEST_CASE("the zoo trains and reads the MPE at its frame size", "[experiment]") 
     INFO(size);
     rl::ZooSettings s = tiny_zoo();
     s.frame = s.mpe.encoder.input = size;
-    CHECK(rl::motion_videos(*victor::schemas::paper_sim(), 3, s.frame, 1).videos.front().frames.front().width == size);
+    const rl::VideoSet videos = rl::motion_videos(*victor::schemas::paper_sim(), 3, {s.frame}, 1);
+    CHECK(videos.videos.front().frames.front().width == size);
     const auto reward = rl::RewardZoo(s, {"victor"}, nullptr).make("victor", task);
-    curve.push_back(rl::potential_curve(*reward, frames, task, size));
+    curve.push_back(rl::potential_curve(*reward, frames, task, {size}));
     REQUIRE(curve.back().size() == frames.size());
     for (double phi : curve.back()) CHECK(std::isfinite(phi));
   }
   CHECK(curve[0] != curve[1]);  // the same videos and seeds, seen at another size
 }
 
+// ZooSettings::views (--views 2): every frame, of the videos and of the environments, stacks the two cameras'
+// views, and the MPE reads the whole stacked frame (its input height twice its width).
+TEST_CASE("the zoo renders and reads frames of two camera views", "[experiment]") {
+  const int task = tw::task_index("open the drawer");
+  const std::vector<tw::World> frames = tw::run_task(task, 3).frames;
+  rl::ZooSettings s = tiny_zoo();
+  const std::vector<double> one = rl::potential_curve(*rl::RewardZoo(s, {"victor"}, nullptr).make("victor", task),
+                                                      frames, task, {s.frame});
+  s.views = 2;
+  s.mpe.encoder.input_height = 2 * s.frame;
+  const rl::RewardZoo zoo(s, {"victor"}, nullptr);
+  CHECK(zoo.frame().size == s.frame);
+  CHECK(zoo.frame().views == 2);
+  const victor::ImageView f = rl::motion_videos(*victor::schemas::paper_sim(), 3, zoo.frame(), 1).videos[0].frames[0];
+  CHECK(f.width == s.frame);
+  CHECK(f.height == 2 * s.frame);
+  const auto reward = zoo.make("victor", task);
+  rl::WorldObserver observer(zoo.frame());  // an environment's
+  victor::Observation o;
+  observer.observe(frames.front(), task, false, *reward, o);
+  CHECK(o.frame.width == s.frame);
+  CHECK(o.frame.height == 2 * s.frame);
+  const std::vector<double> two = rl::potential_curve(*reward, frames, task, zoo.frame());
+  REQUIRE(two.size() == frames.size());
+  for (double phi : two) CHECK(std::isfinite(phi));
+  CHECK(two != one);
+}
+
 // ZooSettings::handover_starts: motion_videos' `handover` share of videos begins at toyworld::handover_start.
 TEST_CASE("a handover share of motion videos starts where another object's stage has ended", "[experiment]") {
   const auto schema = victor::schemas::paper_sim();
-  const rl::VideoSet paper = rl::motion_videos(*schema, 4, 16, 9);
-  const rl::VideoSet none = rl::motion_videos(*schema, 4, 16, 9, 0.0);
-  const rl::VideoSet all = rl::motion_videos(*schema, 4, 16, 9, 1.0);
-  const rl::VideoSet half = rl::motion_videos(*schema, 4, 16, 9, 0.5);
+  const rl::VideoSet paper = rl::motion_videos(*schema, 4, {16}, 9);
+  const rl::VideoSet none = rl::motion_videos(*schema, 4, {16}, 9, 0.0);
+  const rl::VideoSet all = rl::motion_videos(*schema, 4, {16}, 9, 1.0);
+  const rl::VideoSet half = rl::motion_videos(*schema, 4, {16}, 9, 0.5);
   REQUIRE(all.videos.size() == 4 * 15);
   REQUIRE(paper.videos.size() == all.videos.size());
   REQUIRE(half.videos.size() == all.videos.size());
@@ -526,8 +561,8 @@ TEST_CASE("a handover share of motion videos starts where another object's stage
 // chained motion, its predecessor's last frame), so that a video begins at its first command's frame.
 TEST_CASE("motion videos without their start frame begin one step in", "[experiment]") {
   const auto schema = victor::schemas::paper_sim();
-  const rl::VideoSet paper = rl::motion_videos(*schema, 4, 16, 9);
-  const rl::VideoSet skipped = rl::motion_videos(*schema, 4, 16, 9, 0.0, true);
+  const rl::VideoSet paper = rl::motion_videos(*schema, 4, {16}, 9);
+  const rl::VideoSet skipped = rl::motion_videos(*schema, 4, {16}, 9, 0.0, true);
   REQUIRE(skipped.videos.size() == paper.videos.size());
   int one_step_in = 0;
   for (std::size_t i = 0; i < paper.videos.size(); ++i) {
@@ -561,8 +596,8 @@ TEST_CASE("motion videos without their start frame begin one step in", "[experim
 // ZooSettings::decoys: add_decoy_videos appends decoys of the 9 motions that move an object, as arbitrary movement.
 TEST_CASE("decoy videos join the arbitrary videos, of every motion that moves an object", "[experiment]") {
   const auto schema = victor::schemas::paper_sim();
-  rl::VideoSet set = rl::arbitrary_videos(*schema, 3, 5, 16, 2);
-  rl::add_decoy_videos(set, *schema, 2, 16, 4);
+  rl::VideoSet set = rl::arbitrary_videos(*schema, 3, 5, {16}, 2);
+  rl::add_decoy_videos(set, *schema, 2, {16}, 4);
   REQUIRE(set.videos.size() == 3 + 9 * 2);
   const tw::SchemaMap map(*schema);
   std::set<victor::MotionId> mimicked;
@@ -585,7 +620,7 @@ TEST_CASE("decoy videos join the arbitrary videos, of every motion that moves an
   };
   CHECK_FALSE(same(set.videos[3], set.videos[4]));
   rl::VideoSet again;
-  rl::add_decoy_videos(again, *schema, 2, 16, 4);
+  rl::add_decoy_videos(again, *schema, 2, {16}, 4);
   REQUIRE(again.videos.size() == 9 * 2);
   for (std::size_t i = 0; i < again.videos.size(); ++i) CHECK(same(again.videos[i], set.videos[3 + i]));
 }
@@ -594,8 +629,8 @@ TEST_CASE("decoy videos join the arbitrary videos, of every motion that moves an
 TEST_CASE("train_mpe chooses lambda_m from the progress range unless it is given one", "[experiment]") {
   rl::ZooSettings s = tiny_zoo();
   const auto schema = victor::schemas::paper_sim();
-  const rl::VideoSet motions = rl::motion_videos(*schema, s.per_motion, s.frame, 1);
-  const rl::VideoSet arbitrary = rl::arbitrary_videos(*schema, s.arbitrary, s.arbitrary_length, s.frame, 2);
+  const rl::VideoSet motions = rl::motion_videos(*schema, s.per_motion, {s.frame}, 1);
+  const rl::VideoSet arbitrary = rl::arbitrary_videos(*schema, s.arbitrary, s.arbitrary_length, {s.frame}, 2);
   const victor::Matrix text = victor::motion_text_table(*schema, s.mpe.text);
   const rl::TrainedMpe chosen = rl::train_mpe(s.mpe, text, motions, arbitrary);
   CHECK(chosen.lambda_m == victor::choose_lambda_m(chosen.range));
@@ -606,9 +641,9 @@ TEST_CASE("train_mpe chooses lambda_m from the progress range unless it is given
   const int task = tw::task_index("reach the blue block");
   const std::vector<tw::World> frames = tw::run_task(task, 3).frames;
   const auto a = rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(chosen, s.mpe, task, 1), frames, task,
-                                     s.frame);
+                                     {s.frame});
   const auto b = rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(given, s.mpe, task, 1), frames, task,
-                                     s.frame);
+                                     {s.frame});
   REQUIRE(a.size() == b.size());
   for (std::size_t t = 0; t < a.size(); ++t) CHECK(b[t] >= a[t] - 1e-4);  // 1 - d / lambda_m, never less
   CHECK(a != b);
@@ -620,8 +655,8 @@ TEST_CASE("train_mpe chooses lambda_m from the progress range unless it is given
 TEST_CASE("victor reads progress on each motion's range when calibrated", "[experiment]") {
   rl::ZooSettings s = tiny_zoo();
   const auto schema = victor::schemas::paper_sim();
-  const rl::VideoSet motions = rl::motion_videos(*schema, s.per_motion, s.frame, 1);
-  const rl::VideoSet arbitrary = rl::arbitrary_videos(*schema, s.arbitrary, s.arbitrary_length, s.frame, 2);
+  const rl::VideoSet motions = rl::motion_videos(*schema, s.per_motion, {s.frame}, 1);
+  const rl::VideoSet arbitrary = rl::arbitrary_videos(*schema, s.arbitrary, s.arbitrary_length, {s.frame}, 2);
   rl::TrainedMpe mpe = rl::train_mpe(s.mpe, victor::motion_text_table(*schema, s.mpe.text), motions, arbitrary);
   const auto all_motions = schema->motions.size();
   REQUIRE(mpe.range.videos == std::vector<int>(all_motions, s.per_motion));  // measured on every training video
@@ -630,9 +665,12 @@ TEST_CASE("victor reads progress on each motion's range when calibrated", "[expe
   mpe.range.end.assign(all_motions, double(mpe.lambda_m) / 2);
   const int task = tw::task_index("reach the blue block");
   const std::vector<tw::World> frames = tw::run_task(task, 3).frames;
-  const auto a = rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(mpe, s.mpe, task, 1), frames, task, s.frame);
+  const tw::FrameFormat frame{s.frame};
+  const auto a =
+      rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(mpe, s.mpe, task, 1), frames, task, frame);
   s.mpe.calibrated_progress = 1;
-  const auto b = rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(mpe, s.mpe, task, 1), frames, task, s.frame);
+  const auto b =
+      rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(mpe, s.mpe, task, 1), frames, task, frame);
   REQUIRE(a.size() == b.size());
   double apart = 0;
   for (std::size_t t = 0; t < a.size(); ++t) {
@@ -644,7 +682,7 @@ TEST_CASE("victor reads progress on each motion's range when calibrated", "[expe
   for (const auto& [motion, expected] : {std::pair{"reach the blue block", &b}, {"lift the grasped blue block", &a}}) {
     INFO(motion);
     s.mpe.calibrated_motions = {schema->motion_index(motion)};
-    CHECK(rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(mpe, s.mpe, task, 1), frames, task, s.frame) ==
+    CHECK(rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(mpe, s.mpe, task, 1), frames, task, frame) ==
           *expected);
   }
   s.mpe.calibrated_motions = {victor::MotionId(all_motions)};
@@ -793,7 +831,7 @@ TEST_CASE("the Table 8 budgets and the reward names are those of the paper", "[e
 TEST_CASE("the stage reward's potential rises stage by stage along an expert video", "[experiment]") {
   const int task = tw::task_index("open the drawer then open the light");
   const auto reward = rl::RewardZoo(rl::ZooSettings{}, {"stage"}, nullptr).make("stage", task);
-  const std::vector<double> phi = rl::potential_curve(*reward, tw::run_task(task, 3).frames, task, 32);
+  const std::vector<double> phi = rl::potential_curve(*reward, tw::run_task(task, 3).frames, task, {32});
   CHECK(phi.front() == 0);
   CHECK(phi.back() == Approx(1));
   CHECK(std::is_sorted(phi.begin(), phi.end()));
@@ -809,7 +847,7 @@ TEST_CASE("the zoo's rewards are shaped with its gamma", "[experiment]") {
   for (const std::string name : {"stage", "victor-oracle"}) {
     INFO(name);
     const auto reward = rl::RewardZoo(s, {name}, nullptr).make(name, task);
-    rl::WorldObserver observer(s.frame);
+    rl::WorldObserver observer(tw::FrameFormat{s.frame});
     victor::Observation obs;
     reward->begin(1);
     observer.observe(frames.front(), task, false, *reward, obs);
@@ -841,7 +879,7 @@ TEST_CASE("the oracle VICtoR potential climbs along the expert video of every ta
       const tw::Rollout demo = tw::run_task(task, seed);
       REQUIRE(demo.success);
       const auto reward = zoo.make("victor-oracle", task);
-      const std::vector<double> phi = rl::potential_curve(*reward, demo.frames, task, 32);
+      const std::vector<double> phi = rl::potential_curve(*reward, demo.frames, task, {32});
       double worst_dip = 0, rises = 0;
       for (std::size_t t = 1; t < phi.size(); ++t) {
         worst_dip = std::max(worst_dip, phi[t - 1] - phi[t]);

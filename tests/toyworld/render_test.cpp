@@ -57,6 +57,47 @@ TEST_CASE("rendering is deterministic and sized as asked", "[toyworld][render]")
   CHECK_THROWS_AS(Renderer(4, 64), victor::shape_error);
 }
 
+// Beyond the paper, two views: the front camera's on top, exactly as alone, and a steeper camera's below it, which
+// shows a move along the front camera's line of sight, (0, 0.55, 0.68), that the front camera sees only as a
+// shadow's move.
+TEST_CASE("a frame of two views stacks the front camera above a steeper one", "[toyworld][render]") {
+  const Renderer one(64, 64), two(64, 64, 2), also(FrameFormat{.size = 64, .views = 2});
+  CHECK((two.width() == 64 && two.height() == 128 && two.views() == 2 && one.views() == 1));
+  World near = world({{state::closed, state::closed, state::closed, state::on_table}});
+  near.teleport_gripper({0.5, 0.45, 0.15});
+  World far = near;
+  far.teleport_gripper({0.5, 0.45 + 0.55 * 0.3, 0.15 + 0.68 * 0.3});
+  victor::Image front, stacked, again, front_far, stacked_far;
+  one.render(near, front);
+  two.render(near, stacked);
+  also.render(near, again);
+  one.render(far, front_far);
+  two.render(far, stacked_far);
+  REQUIRE((stacked.width == 64 && stacked.height == 128));
+  CHECK(stacked.pixels == again.pixels);
+  const auto top = [](const victor::Image& img) {
+    victor::Image t(img.width, img.width);
+    std::copy_n(img.pixels.begin(), t.pixels.size(), t.pixels.begin());
+    return t;
+  };
+  const auto bottom = [](const victor::Image& img) {
+    victor::Image b(img.width, img.height - img.width);
+    std::copy(img.pixels.begin() + std::ptrdiff_t(img.width) * img.width * 3, img.pixels.end(), b.pixels.begin());
+    return b;
+  };
+  CHECK(top(stacked).pixels == front.pixels);
+  CHECK(top(stacked_far).pixels == front_far.pixels);
+  CHECK(differing_pixels(top(stacked), bottom(stacked)) >= 500);  // another camera, not a copy
+  const std::size_t seen_front = differing_pixels(front, front_far), seen_high = differing_pixels(bottom(stacked),
+                                                                                                   bottom(stacked_far));
+  INFO("front " << seen_front << ", high " << seen_high);
+  CHECK(seen_high >= 3 * seen_front);
+  CHECK(seen_high >= 60);
+  CHECK_THROWS_WITH(Renderer(64, 64, 3), Catch::Contains("3 views, expected 1"));
+  CHECK_THROWS_WITH(Renderer(64, 64, 0), Catch::Contains("0 views"));
+  CHECK_THROWS_WITH(Renderer(64, 64, 1 << 30), Catch::Contains("1073741824 views"));  // refused before any product
+}
+
 TEST_CASE("the light, drawer and lid openings are visible", "[toyworld][render]") {
   const Renderer r(64, 64);
   const int c = state::closed, o = state::open, t = state::on_table;

@@ -57,6 +57,14 @@ struct ZooSettings {
   // Frames are rendered at frame x frame; --frame-size sets it and the MPE's input size (mpe.encoder.input) alike,
   // since the encoder resamples any other size to its own.
   int frame = 64;
+  // Beyond the paper: camera views per frame (toyworld::Renderer), stacked; --views sets it and the MPE's input
+  // height (mpe.encoder.input_height) alike. 1, the paper's single camera: drawer and box policies park along the
+  // front camera's line of sight, where only the gripper's shadow moves. Off: with 2 the MPE's progress fell
+  // against the oracle's on 14.6% of the experts' steps (17.7% with 1), open the box and open the drawer were
+  // learned on every PPO seed (1.00 and 0.98, against 0.33 and 0.33), but reach the blue block and move it to the
+  // drawer fell to 0.22 and 0 (1.00 and 0.94) and the 11-task sum (3 PPO seeds, video set 0) was 4.94 against
+  // 5.42, with PPO at about 2000 steps/s against 3800 (issue 5's notes).
+  int views = 1;
   double validation_share = 0.2;  // held-out motion videos per motion, as a share of per_motion (at least 2)
   // Beyond the paper: the share of motion videos (training and held-out) that start where another object's stage
   // has just ended (motion_videos' `handover`). With 0, the paper's, a stage's first motion is seen only from
@@ -102,20 +110,21 @@ class RewardZoo {
     const bool tasks = wants("liv") || wants("lorel") || wants("victor-task");
     if (victor) {
       say(log, "making motion-level videos (" + std::to_string(s.per_motion) + " per motion) ...");
-      motions_ = motion_videos(*schemas::paper_sim(), s.per_motion, s.frame, s.seed * 3 + 1, s.handover_starts,
+      motions_ = motion_videos(*schemas::paper_sim(), s.per_motion, frame(), s.seed * 3 + 1, s.handover_starts,
                                s.skip_start_frame);
       // Scores the MPE candidates (MpeSettings::candidates) on videos none of them trained on.
       const int held_out = std::max(2, int(std::lround(s.per_motion * s.validation_share)));
-      validation_ = motion_videos(*schemas::paper_sim(), held_out, s.frame, tw::Rng::derive(s.seed * 3 + 1, 1),
+      validation_ = motion_videos(*schemas::paper_sim(), held_out, frame(), tw::Rng::derive(s.seed * 3 + 1, 1),
                                   s.handover_starts, s.skip_start_frame);
     }
     if (victor || wants("victor-task")) {
-      arbitrary_ = arbitrary_videos(*schemas::paper_sim(), s.arbitrary, s.arbitrary_length, s.frame, s.seed * 3 + 2);
-      if (s.decoys > 0) add_decoy_videos(arbitrary_, *schemas::paper_sim(), s.decoys, s.frame, tw::Rng::derive(s.seed * 3 + 2, 1));
+      arbitrary_ = arbitrary_videos(*schemas::paper_sim(), s.arbitrary, s.arbitrary_length, frame(), s.seed * 3 + 2);
+      if (s.decoys > 0)
+        add_decoy_videos(arbitrary_, *schemas::paper_sim(), s.decoys, frame(), tw::Rng::derive(s.seed * 3 + 2, 1));
     }
     if (tasks) {
       say(log, "making full-length task videos (" + std::to_string(s.per_task) + " per task) ...");
-      tasks_ = task_videos(*schemas::paper_sim(), s.per_task, s.frame, s.seed * 3 + 3);
+      tasks_ = task_videos(*schemas::paper_sim(), s.per_task, frame(), s.seed * 3 + 3);
     }
     std::vector<std::pair<std::string, std::function<void()>>> jobs;
     const int candidates = victor ? std::max(1, s.mpe.candidates) : 0;
@@ -135,7 +144,7 @@ class RewardZoo {
     if (!jobs.empty()) say(log, "reward models trained");
   }
 
-  int frame_size() const { return settings_.frame; }
+  tw::FrameFormat frame() const { return {settings_.frame, settings_.views}; }
   const VideoSet& task_demos() const { return tasks_; }
 
   // A fresh reward function for one task; safe to call from several threads.

@@ -22,15 +22,15 @@ struct ExperimentOptions {
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
 // options joined with these (shared_options), so that none can be missing from one command's list. The number of
 // task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
-inline constexpr std::array<std::string_view, 32> shared_option_names = {
+inline constexpr std::array<std::string_view, 33> shared_option_names = {
     "--steps-scale",       "--threads",           "--envs",               "--eval-episodes", "--escape-episodes",
     "--expert-demonstrations",
     "--ppo-lr",            "--ppo-entropy",       "--ppo-entropy-final",  "--ppo-epochs",    "--ppo-rollout",
     "--ppo-minibatch",     "--ppo-gae-lambda",    "--ppo-obs-norm",       "--per-motion",    "--handover-starts",
     "--decoys",            "--reward-steps",
     "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
-    "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--context-lag", "--anchor",
-    "--progress-ema", "--lambda-m", "--success-bonus", "--seed"};
+    "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--views", "--context-lag",
+    "--anchor", "--progress-ema", "--lambda-m", "--success-bonus", "--seed"};
 inline constexpr std::array<std::string_view, 7> shared_switch_names = {
     "--mpe-ensemble", "--in-order-motions", "--motion-context-only", "--anchor-to-go", "--anchor-elapsed",
     "--held-progress", "--skip-start-frame"};
@@ -43,7 +43,7 @@ inline constexpr std::string_view shared_options_usage =
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
     "[--anchor W [--anchor-to-go | --anchor-elapsed]] "
     "[--lambda-m L] [--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] "
-    "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--frame-size N] "
+    "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--frame-size N] [--views 1|2] "
     "[--context-lag K [--motion-context-only]] [--progress-ema A | --held-progress] [--seed S]";
 
 // Parses a command line of the command's `own` options and the shared ones.
@@ -106,6 +106,9 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   // The videos and the environments' frames are rendered at N x N, and the MPE reads them at that size.
   o.zoo.frame = mpe.encoder.input = a.number("--frame-size", o.zoo.frame, toyworld::smallest_mpe_frame,
                                                      toyworld::largest_mpe_frame);
+  // Each frame stacks N camera views, and the MPE reads the stacked frame whole.
+  o.zoo.views = a.number("--views", o.zoo.views, 1, toyworld::Renderer::max_views);
+  mpe.encoder.input_height = o.zoo.views > 1 ? o.zoo.views * o.zoo.frame : 0;
   const auto seed = a.number<std::uint64_t>("--seed", 0, 0, UINT64_MAX);
   o.zoo.seed = o.zoo.mpe.train.seed = o.zoo.liv.seed = o.zoo.lorel.seed = seed;
   o.zoo.threads = o.experiment.threads;

@@ -17,7 +17,8 @@
 namespace victor {
 
 struct ConvEncoderConfig {
-  int input = 64;                   // frames are resampled to input x input RGB
+  int input = 64;                   // frames are resampled to input wide x input_height high RGB
+  int input_height = 0;             // 0: input, a square (a frame of views stacked is taller than wide)
   std::vector<int> channels{8, 16, 32};  // output channels of each convolution
   int kernel = 4, stride = 2, pad = 1;   // shared by every convolution: 4/2/1 halves the size
   std::vector<int> hidden{};        // hidden widths of the MLP after the convolutions
@@ -173,14 +174,14 @@ class ConvEncoder {
 
   ConvEncoder() = default;
   ConvEncoder(ConvEncoderConfig config, nn::Rng& rng) : config_(std::move(config)) {
-    if (config_.input <= 0 || config_.dim <= 0 || config_.channels.empty())
+    if (config_.input <= 0 || config_.input_height < 0 || config_.dim <= 0 || config_.channels.empty())
       throw shape_error("ConvEncoder: input size, dim and at least one convolution are required");
-    int h = config_.input, c = 3;
+    int h = input_height(), w = config_.input, c = 3;
     for (int out : config_.channels) {
-      convs_.emplace_back(h, h, c, out, config_.kernel, config_.stride, config_.pad, rng);
-      h = convs_.back().out_h(), c = out;
+      convs_.emplace_back(h, w, c, out, config_.kernel, config_.stride, config_.pad, rng);
+      h = convs_.back().out_h(), w = convs_.back().out_w(), c = out;
     }
-    std::vector<int> widths{h * h * c};
+    std::vector<int> widths{h * w * c};
     widths.insert(widths.end(), config_.hidden.begin(), config_.hidden.end());
     widths.push_back(config_.dim);
     mlp_ = nn::Mlp<T>(widths, nn::Activation::relu, rng);
@@ -188,6 +189,7 @@ class ConvEncoder {
 
   const ConvEncoderConfig& config() const { return config_; }
   std::size_t dim() const { return std::size_t(config_.dim); }
+  int input_height() const { return config_.input_height ? config_.input_height : config_.input; }
 
   void encode(std::span<const ImageView> batch, Matrix& out) const {
     thread_local tape_type tape;
@@ -197,12 +199,12 @@ class ConvEncoder {
   }
 
   void forward(std::span<const ImageView> batch, nn::Mat<T>& f, tape_type& tape) const {
-    const int n = config_.input;
+    const int w = config_.input, h = input_height();
     const auto images = Eigen::Index(batch.size());
-    tape.pixels.resize(images * n * n, 3);
+    tape.pixels.resize(images * w * h, 3);
     nn::for_each_index(images, images >= nn::conv_parallel_images, [&](Eigen::Index i) {
-      crop_resize(batch[std::size_t(i)], whole_image(batch[std::size_t(i)]), n, n,
-                  tape.pixels.data() + std::size_t(i) * std::size_t(n * n * 3));
+      crop_resize(batch[std::size_t(i)], whole_image(batch[std::size_t(i)]), w, h,
+                  tape.pixels.data() + std::size_t(i) * std::size_t(w * h * 3));
     });
     tape.patches.resize(convs_.size());
     tape.pre.resize(convs_.size());

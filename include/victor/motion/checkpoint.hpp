@@ -32,8 +32,8 @@ inline nlohmann::json to_json(const PixelEncoderConfig& c) {
   return {{"input", c.input}, {"hidden", c.hidden}, {"dim", c.dim}, {"activation", activation_name(c.activation)}};
 }
 inline nlohmann::json to_json(const ConvEncoderConfig& c) {
-  return {{"input", c.input}, {"channels", c.channels}, {"kernel", c.kernel}, {"stride", c.stride}, {"pad", c.pad},
-          {"hidden", c.hidden}, {"dim", c.dim}};
+  return {{"input", c.input}, {"input_height", c.input_height}, {"channels", c.channels}, {"kernel", c.kernel},
+          {"stride", c.stride}, {"pad", c.pad}, {"hidden", c.hidden}, {"dim", c.dim}};
 }
 inline nlohmann::json to_json(const MpeHeadConfig& c) {
   return {{"hidden", c.hidden},
@@ -109,6 +109,7 @@ inline void read_config(const safetensors::File& f, const std::string& key, Pixe
 inline void read_config(const safetensors::File& f, const std::string& key, ConvEncoderConfig& out) {
   out = config_from<ConvEncoderConfig>(f, key, [](const nlohmann::json& j, ConvEncoderConfig& c) {
     c.input = j.at("input");
+    c.input_height = j.value("input_height", 0);  // absent in checkpoints from before it: square
     c.channels = j.at("channels").get<std::vector<int>>();
     c.kernel = j.at("kernel");
     c.stride = j.at("stride");
@@ -117,6 +118,7 @@ inline void read_config(const safetensors::File& f, const std::string& key, Conv
     c.dim = j.at("dim");
   });
   check_input_size(f, key, out.input);
+  if (out.input_height != 0) check_input_size(f, key, out.input_height);
   check_widths(f, key, out.channels);
   check_widths(f, key, out.hidden);
   check_widths(f, key, {out.dim});
