@@ -516,7 +516,8 @@ TEST_CASE("the zoo renders and reads frames of two camera views", "[experiment]"
   const rl::RewardZoo zoo(s, {"victor"}, nullptr);
   CHECK(zoo.frame().size == s.frame);
   CHECK(zoo.frame().views == 2);
-  const victor::ImageView f = rl::motion_videos(*victor::schemas::paper_sim(), 3, zoo.frame(), 1).videos[0].frames[0];
+  const rl::VideoSet videos = rl::motion_videos(*victor::schemas::paper_sim(), 3, zoo.frame(), 1);
+  const victor::ImageView f = videos.videos[0].frames[0];  // a view into `videos`, which must outlive it
   CHECK(f.width == s.frame);
   CHECK(f.height == 2 * s.frame);
   const auto reward = zoo.make("victor", task);

@@ -175,7 +175,8 @@ class ConvEncoder {
   ConvEncoder() = default;
   ConvEncoder(ConvEncoderConfig config, nn::Rng& rng) : config_(std::move(config)) {
     if (config_.input <= 0 || config_.input_height < 0 || config_.dim <= 0 || config_.channels.empty())
-      throw shape_error("ConvEncoder: input size, dim and at least one convolution are required");
+      throw shape_error("ConvEncoder: input size, dim and at least one convolution are required, and input_height "
+                        "0 (square) or more");
     int h = input_height(), w = config_.input, c = 3;
     for (int out : config_.channels) {
       convs_.emplace_back(h, w, c, out, config_.kernel, config_.stride, config_.pad, rng);
