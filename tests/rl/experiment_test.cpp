@@ -322,10 +322,8 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.mpe.selection.in_order);
   CHECK(o.zoo.mpe.advance_progress == 0.75f);
   CHECK(o.zoo.mpe.lapse_progress == 0.4f);
-  CHECK(o.zoo.frame == 96);  // the videos, the environments' frames and the MPE's input alike
-  CHECK(o.zoo.mpe.encoder.input == 96);
+  CHECK(o.zoo.frame == 96);  // the videos' and the environments' frames alike
   CHECK(o.zoo.views == 2);
-  CHECK(o.zoo.mpe.encoder.input_height == 192);  // the two views stacked
   CHECK(o.zoo.mpe.heads.context_lag == 2);
   CHECK(!o.zoo.mpe.heads.progress_context);  // the motion head alone reads the context
   CHECK(o.zoo.mpe.train.weights.anchor == 2);
@@ -351,12 +349,10 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(!paper.zoo.skip_start_frame);                         // that keep their start frame
   CHECK(paper.zoo.decoys == 0);                               // and the arbitrary videos alone as l^n
   CHECK(paper.zoo.views == 1);                                // one camera
-  CHECK(paper.zoo.mpe.encoder.input_height == 0);             // read square
   CHECK(!paper.zoo.mpe.selection.in_order);                   // and motion* per frame, at any candidate
   CHECK(paper.zoo.mpe.advance_progress == 0);
   CHECK(paper.zoo.mpe.lapse_progress == 0);
   CHECK(paper.zoo.frame == 64);
-  CHECK(paper.zoo.mpe.encoder.input == 64);
   CHECK(paper.zoo.mpe.heads.context_lag == 0);  // the paper's single-frame heads
   CHECK(!paper.zoo.mpe.progress_memory.active());  // and each frame's progress on its own
   CHECK(paper.experiment.ppo.lr == 3e-3);                       // Table 12's learning rate
@@ -492,10 +488,13 @@ TEST_CASE("the zoo trains and reads the MPE at its frame size", "[experiment]") 
   for (int size : {64, 48}) {
     INFO(size);
     rl::ZooSettings s = tiny_zoo();
-    s.frame = s.mpe.encoder.input = size;
+    s.frame = size;
     const rl::VideoSet videos = rl::motion_videos(*victor::schemas::paper_sim(), 3, {s.frame}, 1);
     CHECK(videos.videos.front().frames.front().width == size);
-    const auto reward = rl::RewardZoo(s, {"victor"}, nullptr).make("victor", task);
+    const rl::RewardZoo zoo(s, {"victor"}, nullptr);
+    CHECK(zoo.settings().mpe.encoder.input == size);  // set by the zoo from the frame size
+    CHECK(zoo.settings().mpe.encoder.input_height == 0);
+    const auto reward = zoo.make("victor", task);
     curve.push_back(rl::potential_curve(*reward, frames, task, {size}));
     REQUIRE(curve.back().size() == frames.size());
     for (double phi : curve.back()) CHECK(std::isfinite(phi));
@@ -512,10 +511,11 @@ TEST_CASE("the zoo renders and reads frames of two camera views", "[experiment]"
   const std::vector<double> one = rl::potential_curve(*rl::RewardZoo(s, {"victor"}, nullptr).make("victor", task),
                                                       frames, task, {s.frame});
   s.views = 2;
-  s.mpe.encoder.input_height = 2 * s.frame;
   const rl::RewardZoo zoo(s, {"victor"}, nullptr);
   CHECK(zoo.frame().size == s.frame);
   CHECK(zoo.frame().views == 2);
+  CHECK(zoo.settings().mpe.encoder.input == s.frame);  // the MPE reads the stacked frame whole
+  CHECK(zoo.settings().mpe.encoder.input_height == 2 * s.frame);
   const rl::VideoSet videos = rl::motion_videos(*victor::schemas::paper_sim(), 3, zoo.frame(), 1);
   const victor::ImageView f = videos.videos[0].frames[0];  // a view into `videos`, which must outlive it
   CHECK(f.width == s.frame);

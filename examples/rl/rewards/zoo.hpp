@@ -54,12 +54,12 @@ struct ZooSettings {
   // seeds, video set 0) fell from 3.16 to 2.77. Re-measured on 6 seeds of set 0: 3.42 against 3.82, though they
   // turned on "open the light then open the drawer then reach the blue block" (0.49 against 0; issue 5's notes).
   int decoys = 0;
-  // Frames are rendered at frame x frame; --frame-size sets it and the MPE's input size (mpe.encoder.input) alike,
-  // since the encoder resamples any other size to its own.
+  // Frames are rendered at frame x frame (--frame-size), and the MPE reads them at that size: the zoo sets
+  // mpe.encoder.input and input_height from frame and views, since the encoder would resample any other size.
   int frame = 64;
-  // Beyond the paper: camera views per frame (toyworld::Renderer), stacked; --views sets it and the MPE's input
-  // height (mpe.encoder.input_height) alike. 1, the paper's single camera: drawer and box policies park along the
-  // front camera's line of sight, where only the gripper's shadow moves. Off: with 2 the MPE's progress fell
+  // Beyond the paper: camera views per frame (toyworld::Renderer), stacked (--views). 1, the paper's single
+  // camera: drawer and box policies park along the front camera's line of sight, where only the gripper's shadow
+  // moves. Off: with 2 the MPE's progress fell
   // against the oracle's on 14.6% of the experts' steps (17.7% with 1), open the box and open the drawer were
   // learned on every PPO seed (1.00 and 0.98, against 0.33 and 0.33), but reach the blue block and move it to the
   // drawer fell to 0.22 and 0 (1.00 and 0.94) and the 11-task sum (3 PPO seeds, video set 0) was 4.94 against
@@ -102,7 +102,8 @@ struct ZooSettings {
 class RewardZoo {
  public:
   // Makes the videos and trains every model that `names` need, `threads` models at a time.
-  RewardZoo(const ZooSettings& s, const std::vector<std::string>& names, std::ostream* log) : settings_(s) {
+  RewardZoo(const ZooSettings& s, const std::vector<std::string>& names, std::ostream* log)
+      : settings_(reading_frames(s)) {
     check_reward_names(names);
     auto wants = [&](const std::string& n) { return std::find(names.begin(), names.end(), n) != names.end(); };
     const bool victor = wants("victor") || wants("victor-stage") || wants("victor-stage-motion") ||
@@ -145,6 +146,8 @@ class RewardZoo {
   }
 
   tw::FrameFormat frame() const { return {settings_.frame, settings_.views}; }
+  // The settings the models were trained with: the given ones, the MPE's input read from the frame format.
+  const ZooSettings& settings() const { return settings_; }
   const VideoSet& task_demos() const { return tasks_; }
 
   // A fresh reward function for one task; safe to call from several threads.
@@ -192,6 +195,12 @@ class RewardZoo {
   }
 
  private:
+  // The MPE reads frames as they are rendered: the encoder's input is a view's width, its height the views'.
+  static ZooSettings reading_frames(ZooSettings s) {
+    s.mpe.encoder.input = s.frame;
+    s.mpe.encoder.input_height = s.views > 1 ? s.views * s.frame : 0;
+    return s;
+  }
   static error untrained(const std::string& name) {
     return error("RewardZoo: the model of reward \"" + name + "\" was not trained (name it in --rewards)");
   }

@@ -103,12 +103,10 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   if (mpe.progress_memory.held && mpe.progress_memory.ema != 0)
     throw toyworld::cli::usage_error("--progress-ema and --held-progress are two memories of progress; give one");
   toyworld::cli::motion_context_options(a, mpe.heads);  // default: the single frame (single_frame_heads)
-  // The videos and the environments' frames are rendered at N x N, and the MPE reads them at that size.
-  o.zoo.frame = mpe.encoder.input = a.number("--frame-size", o.zoo.frame, toyworld::smallest_mpe_frame,
-                                                     toyworld::largest_mpe_frame);
-  // Each frame stacks N camera views, and the MPE reads the stacked frame whole.
+  // The videos and the environments' frames are rendered at N x N, each stacking --views camera views; the zoo
+  // has the MPE read them whole.
+  o.zoo.frame = a.number("--frame-size", o.zoo.frame, toyworld::smallest_mpe_frame, toyworld::largest_mpe_frame);
   o.zoo.views = a.number("--views", o.zoo.views, 1, toyworld::Renderer::max_views);
-  mpe.encoder.input_height = o.zoo.views > 1 ? o.zoo.views * o.zoo.frame : 0;
   const auto seed = a.number<std::uint64_t>("--seed", 0, 0, UINT64_MAX);
   o.zoo.seed = o.zoo.mpe.train.seed = o.zoo.liv.seed = o.zoo.lorel.seed = seed;
   o.zoo.threads = o.experiment.threads;
