@@ -11,6 +11,7 @@
 #include "dataset.hpp"
 #include "dataset_records.hpp"
 #include "experts.hpp"
+#include "render.hpp"
 #include "victor/error.hpp"
 
 namespace victor::toyworld {
@@ -20,7 +21,8 @@ namespace {
 // One split file being written: frames stream to disk, the episode table and labels follow at the end.
 class SplitWriter {
  public:
-  SplitWriter(const std::filesystem::path& path, int size) : path_(path), renderer_(size, size), out_(path, std::ios::binary) {
+  SplitWriter(const std::filesystem::path& path, const DatasetConfig& c)
+      : path_(path), renderer_(c.size, c.size, c.views), out_(path, std::ios::binary) {
     if (!out_) throw io_error("dataset \"" + path.string() + "\": cannot write");
     out_.rdbuf()->pubsetbuf(buffer_.data(), std::streamsize(buffer_.size()));
     std::array<std::uint8_t, dataset_header_bytes> blank{};
@@ -57,7 +59,8 @@ class SplitWriter {
     out_.write(reinterpret_cast<const char*>(table.data()), std::streamsize(table.size()));
     out_.write(reinterpret_cast<const char*>(labels_.data()), std::streamsize(labels_.size()));
     records::Header h;
-    h.width = h.height = std::uint32_t(renderer_.width());
+    h.width = std::uint32_t(renderer_.width());
+    h.height = std::uint32_t(renderer_.height());
     h.vocabulary = vocabulary_hash();
     h.episodes = episodes_.size();
     h.frames = frames_;
@@ -102,6 +105,7 @@ void check(const DatasetConfig& c) {
   };
   need(c.per_motion >= 0 && c.per_task >= 0 && c.per_misordered >= 0 && c.arbitrary >= -1, "counts must be >= 0");
   need(c.size >= 8 && c.size <= 1024, "--size must be in 8..1024");
+  need(c.views >= 1 && c.views <= Renderer::max_views, "--views must be 1 or " + std::to_string(Renderer::max_views));
   need(c.task_frames >= 2, "task_frames must be >= 2");
   need(c.validation_every >= 2, "validation_every must be >= 2");
 }
@@ -120,8 +124,8 @@ DatasetSummary make_dataset(const DatasetConfig& config, const std::filesystem::
                             std::size_t(config.per_task) * task_count + std::size_t(config.per_misordered) * cases.size();
 
   std::array<std::unique_ptr<SplitWriter>, 2> split;
-  split[0] = std::make_unique<SplitWriter>(split_path(dir, Split::train), config.size);
-  split[1] = std::make_unique<SplitWriter>(split_path(dir, Split::validation), config.size);
+  split[0] = std::make_unique<SplitWriter>(split_path(dir, Split::train), config);
+  split[1] = std::make_unique<SplitWriter>(split_path(dir, Split::validation), config);
   auto target = [&](int i) -> SplitWriter& { return *split[i % config.validation_every == config.validation_every - 1]; };
   std::size_t done = 0;
   auto tick = [&] {
@@ -236,7 +240,8 @@ DatasetSummary make_dataset(const DatasetConfig& config, const std::filesystem::
   const nlohmann::ordered_json manifest = {
       {"format", "victor-toyworld-dataset"},
       {"format_version", dataset_version},
-      {"image", {{"width", config.size}, {"height", config.size}, {"channels", 3}}},
+      {"image",
+       {{"width", config.size}, {"height", config.views * config.size}, {"channels", 3}, {"views", config.views}}},
       {"seed", config.seed},
       {"split_rule", "episode i of each group (motion, task, misordered case, arbitrary) is validation when i % " +
                          std::to_string(config.validation_every) + " == " + std::to_string(config.validation_every - 1)},

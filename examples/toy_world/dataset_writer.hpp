@@ -14,7 +14,8 @@ struct DatasetConfig {
   int per_task = 150;        // full-length task videos per task
   int arbitrary = -1;        // arbitrary-movement videos; -1: twice per_motion
   int per_misordered = 20;   // videos per misordered case (task, stage)
-  int size = 64;             // square frames
+  int size = 64;             // each camera view is size x size
+  int views = 1;             // camera views per frame, stacked (Renderer): frames are size x views*size
   int task_frames = 20;      // task and misordered videos keep at most this many frames, evenly spaced
   int validation_every = 10; // episode i of each group goes to validation when i % this == this - 1
   std::uint64_t seed = 0;

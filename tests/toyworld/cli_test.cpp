@@ -47,6 +47,8 @@ TEST_CASE("wrong arguments exit with 2, an unknown task with 1", "[toyworld][cli
   refused("render --task 'open the drawer' --out x --frobnicate 1", 2, "unknown argument \"--frobnicate\"");
   refused("make-dataset --per-motion 3", 2, "missing option --out");
   refused("make-dataset --out x --size 2", 2, "--size expects a number in [8, 1024], got \"2\"");
+  refused("make-dataset --out x --views 3", 2, "--views expects a number in [1, 2], got \"3\"");
+  refused("render --task 'open the drawer' --out x --views 0", 2, "--views expects a number in [1, 2], got \"0\"");
   refused("render --task 'open the drawer' --motion 'pull the drawer out' --out x", 2,
           "exactly one of --task and --motion");
   refused("render --task 'open the fridge' --out " + scratch("r").string(), 1,
@@ -61,6 +63,10 @@ TEST_CASE("render writes the frames and a contact sheet", "[toyworld][cli]") {
   CHECK(sheet.width >= 64 * 2);
   const victor::Image first = victor::io::load_image(out / "frame_0000.png");
   CHECK((first.width == 64 && first.height == 64));
+  const fs::path two = scratch("render-views");  // --views 2: the two cameras' views stacked
+  REQUIRE(run_toyworld("render --task 'open the drawer' --size 32 --views 2 --out " + two.string()) == 0);
+  const victor::Image stacked = victor::io::load_image(two / "frame_0000.png");
+  CHECK((stacked.width == 32 && stacked.height == 64));
 }
 
 TEST_CASE("render shows one motion from a random start", "[toyworld][cli]") {
@@ -92,6 +98,16 @@ TEST_CASE("train-reward trains the MPE at the dataset's frame size", "[toyworld]
   const auto f = victor::safetensors::open(model);
   CHECK(nlohmann::json::parse(f.metadata().at("mpe.encoder"))["input"] == 48);
   CHECK(run_toyworld("eval-reward --data " + data.string() + " --model " + model.string()) == 0);
+
+  // A dataset of two camera views (make-dataset --views 2): the MPE reads the 48 x 96 frames whole.
+  const fs::path two = scratch("size-data-views"), two_model = scratch("size-model-views.safetensors");
+  REQUIRE(run_toyworld(tiny + "--size 48 --views 2 --out " + two.string()) == 0);
+  REQUIRE(run_toyworld("train-reward --data " + two.string() + " --out " + two_model.string() +
+                       " --steps 2 --state-steps 2") == 0);
+  const auto encoder = nlohmann::json::parse(victor::safetensors::open(two_model).metadata().at("mpe.encoder"));
+  CHECK(encoder["input"] == 48);
+  CHECK(encoder["input_height"] == 96);
+  CHECK(run_toyworld("eval-reward --data " + two.string() + " --model " + two_model.string()) == 0);
 
   const fs::path small = scratch("size-data-24"), unwritten = scratch("size-refused.safetensors");
   REQUIRE(run_toyworld(tiny + "--size 24 --out " + small.string()) == 0);

@@ -142,6 +142,38 @@ TEST_CASE("dataset generation is deterministic given the seed", "[toyworld][data
   CHECK(bytes(scratch("det-a") / "train.bin") != bytes(scratch("det-c") / "train.bin"));
 }
 
+// DatasetConfig::views (make-dataset --views 2): each frame stacks a steeper camera's view below the front
+// camera's, so the frames are twice as high; the front view, the labels and the boxes are the one-view dataset's.
+TEST_CASE("a dataset of two camera views stacks them in every frame", "[toyworld][dataset]") {
+  DatasetConfig c = small();
+  c.per_motion = 1, c.per_task = 1, c.arbitrary = 1, c.per_misordered = 1, c.size = 32;
+  make_dataset(c, scratch("views-1"));
+  c.views = 2;
+  make_dataset(c, scratch("views-2"));
+  std::ifstream mf(scratch("views-2") / "manifest.json");
+  const auto manifest = nlohmann::json::parse(mf);
+  CHECK(manifest["image"]["views"] == 2);
+  CHECK(manifest["image"]["height"] == 64);
+  const DatasetReader one(scratch("views-1"), Split::train), two(scratch("views-2"), Split::train);
+  CHECK((two.width() == 32 && two.height() == 64));
+  REQUIRE(two.frame_count() == one.frame_count());
+  REQUIRE(two.frame_count() > 0);
+  const std::size_t half = 32 * 32 * 3;
+  bool steep_differs = false;
+  for (std::size_t e = 0; e < two.episode_count(); ++e)
+    for (std::size_t i = 0; i < two.episode(e).frame_count; ++i) {
+      const std::uint8_t *a = one.frame(e, i).data, *b = two.frame(e, i).data;
+      REQUIRE(std::memcmp(a, b, half) == 0);  // the front camera's view on top
+      steep_differs = steep_differs || std::memcmp(a, b + half, half) != 0;
+      const GroundTruthBoxes ba = one.label(e, i).boxes, bb = two.label(e, i).boxes;
+      for (int o = 0; o < object_count; ++o)  // in the front view
+        CHECK((ba[o].x0 == bb[o].x0 && ba[o].y0 == bb[o].y0 && ba[o].x1 == bb[o].x1 && ba[o].y1 == bb[o].y1));
+    }
+  CHECK(steep_differs);
+  c.views = 3;
+  CHECK_THROWS_WITH(make_dataset(c, scratch("views-3")), Catch::Contains("--views must be 1 or 2"));
+}
+
 TEST_CASE("bad dataset files give clear format errors", "[toyworld][dataset]") {
   const std::vector<char> good = bytes(split_path(dataset_dir(), Split::validation));
   REQUIRE(good.size() > 1000);

@@ -7,13 +7,14 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "dataset_writer.hpp"
+#include "render.hpp"
 
 namespace {
 
 int run(const std::vector<std::string>& argv) {
   using namespace victor::toyworld;
   const cli::Args a(argv, {"--out", "--per-motion", "--per-task", "--arbitrary", "--per-misordered", "--size", "--seed",
-                           "--task-frames"});
+                           "--task-frames", "--views"});
   DatasetConfig c;
   const std::string out = a.required("--out");
   c.per_motion = a.number("--per-motion", c.per_motion, 0, 100000);
@@ -21,6 +22,7 @@ int run(const std::vector<std::string>& argv) {
   c.arbitrary = a.number("--arbitrary", c.arbitrary, -1, 1000000);
   c.per_misordered = a.number("--per-misordered", c.per_misordered, 0, 100000);
   c.size = a.number("--size", c.size, 8, 1024);
+  c.views = a.number("--views", c.views, 1, Renderer::max_views);
   c.task_frames = a.number("--task-frames", c.task_frames, 2, 100000);
   c.seed = a.number<std::uint64_t>("--seed", 0, 0, UINT64_MAX);
 
@@ -32,7 +34,8 @@ int run(const std::vector<std::string>& argv) {
       std::fprintf(stderr, "\rmake-dataset: %zu/%zu episodes, %.1f s", done, total, seconds());
   });
   if (tty) std::fputc('\n', stderr);
-  std::printf("{\"out\": \"%s\", \"seconds\": %.2f, \"size\": %d,\n", out.c_str(), seconds(), c.size);
+  std::printf("{\"out\": \"%s\", \"seconds\": %.2f, \"size\": %d, \"views\": %d,\n", out.c_str(), seconds(), c.size,
+              c.views);
   for (int i = 0; i < 2; ++i)
     std::printf(" \"%s\": {\"episodes\": %zu, \"frames\": %zu, \"bytes\": %ju}%s\n", i ? "validation" : "train",
                 s.episodes[i], s.frames[i], s.bytes[i], i ? "}" : ",");
@@ -43,5 +46,5 @@ int run(const std::vector<std::string>& argv) {
 
 VICTOR_TOYWORLD_COMMAND(make_dataset, {"make-dataset", "write motion, arbitrary, task and misordered videos",
                                        "--out DIR [--per-motion 150] [--per-task 150] [--arbitrary N] "
-                                       "[--per-misordered 20] [--size 64] [--task-frames 20] [--seed S]",
+                                       "[--per-misordered 20] [--size 64] [--views 1|2] [--task-frames 20] [--seed S]",
                                        run});

@@ -1,5 +1,6 @@
 // victor-toyworld train-reward: trains the Motion Progress Evaluator (§4.3) and the object-state classifier
 // (§4.2) on the dataset's motion-level and arbitrary-movement training videos, and saves both in one file.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -8,6 +9,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "learned_reward.hpp"
+#include "render.hpp"
 
 namespace victor::toyworld {
 namespace {
@@ -34,14 +36,19 @@ int run(const std::vector<std::string>& argv) {
   const auto schema = schemas::paper_sim();
   const SchemaMap map(*schema);
   const DatasetReader train(data_dir, Split::train);
-  // The MPE reads frames at the dataset's size (make-dataset --size, as experiment's --frame-size): its encoder
-  // resamples any other size, so a larger render read at 64 would gain nothing.
-  if (train.width() != train.height() || train.width() < smallest_mpe_frame || train.width() > largest_mpe_frame)
-    throw format_error("dataset '" + data_dir.string() + "': frames are " + std::to_string(train.width()) + "x" +
+  // The MPE reads frames at the dataset's size (make-dataset --size and --views, as experiment's --frame-size and
+  // --views): its encoder resamples any other size, so a larger render read at 64 would gain nothing.
+  const int width = train.width(), views = train.height() / std::max(1, width);
+  if (width < smallest_mpe_frame || width > largest_mpe_frame || views < 1 || views > Renderer::max_views ||
+      train.height() != views * width)
+    throw format_error("dataset '" + data_dir.string() + "': frames are " + std::to_string(width) + "x" +
                        std::to_string(train.height()) + ", but the MPE trains at the dataset's frame size, " +
-                       "which must be square and from " + std::to_string(smallest_mpe_frame) + " to " +
-                       std::to_string(largest_mpe_frame) + " pixels (make-dataset --size N)");
-  s.encoder.input = train.width();
+                       "which must be from " + std::to_string(smallest_mpe_frame) + " to " +
+                       std::to_string(largest_mpe_frame) + " pixels wide and 1 or " +
+                       std::to_string(Renderer::max_views) +
+                       " views of that size high (make-dataset --size N --views V)");
+  s.encoder.input = width;
+  s.encoder.input_height = views > 1 ? train.height() : 0;
   const auto motion = episode_videos(train, EpisodeKind::motion, map);
   const auto arbitrary = episode_videos(train, EpisodeKind::arbitrary, map);
   if (motion.empty()) throw format_error("dataset '" + data_dir.string() + "': no motion videos in the train split");
