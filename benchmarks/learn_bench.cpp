@@ -1,6 +1,8 @@
 // Learned components: one MPE training step (B = 32 motion + N = 8 arbitrary triplets, 64x64 frames, with the
-// argument's motion context lag: 0 is the paper's single frame, 2 the toy world's default) and
-// MPE inference / object-state estimation for a batch of environments, at the train-reward defaults
+// first argument's motion context lag: 0 is the paper's single frame, 2 the toy world's default; the second 1
+// for the encoder's spatial-softmax keypoints) and
+// MPE inference (a batch of the first argument's environments, keypoints as above) / object-state estimation for a
+// batch of environments, at the train-reward defaults
 // (LearnedRewardSettings: the convolutional encoder and the state classifier of victor-toyworld train-reward).
 #include <benchmark/benchmark.h>
 
@@ -38,11 +40,13 @@ struct Frames {
   }
 };
 
-Model default_model(std::size_t text_dim, int context_lag = defaults.heads.context_lag) {
+Model default_model(std::size_t text_dim, int context_lag = defaults.heads.context_lag, bool keypoints = false) {
   nn::Rng rng(0);
   MpeHeadConfig heads = defaults.heads;
   heads.context_lag = context_lag;
-  return Model(ConvEncoder<float>(defaults.encoder, rng), text_dim, heads, rng);
+  ConvEncoderConfig encoder = defaults.encoder;
+  encoder.keypoints = keypoints;
+  return Model(ConvEncoder<float>(encoder, rng), text_dim, heads, rng);
 }
 
 void BM_learn_mpe_train_step(benchmark::State& state) {
@@ -50,19 +54,20 @@ void BM_learn_mpe_train_step(benchmark::State& state) {
   const HashTextEncoder text;
   Matrix table(16, Eigen::Index(text.dim()));
   table.setRandom();
-  Model model = default_model(text.dim(), int(state.range(0)));
+  Model model = default_model(text.dim(), int(state.range(0)), state.range(1) == 1);
   auto config = defaults.mpe;
   config.steps = 1 << 30;
   MpeTrainer trainer(model, table, config);
   for (auto _ : state) benchmark::DoNotOptimize(trainer.step(data.motion, data.arbitrary).total);
   state.SetItemsProcessed(state.iterations() * 120);  // triplet frames per step (the context frames are not counted)
 }
-BENCHMARK(BM_learn_mpe_train_step)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_learn_mpe_train_step)->Args({0, 0})->Args({2, 0})->Args({2, 1})->Unit(benchmark::kMillisecond);
 
 void BM_learn_mpe_evaluate(benchmark::State& state) {
   const Frames data(8);
   const HashTextEncoder text;
-  const MotionProgressEvaluator<Model, HashTextEncoder> evaluator(default_model(text.dim()), text);
+  const MotionProgressEvaluator<Model, HashTextEncoder> evaluator(
+      default_model(text.dim(), defaults.heads.context_lag, state.range(1) == 1), text);
   auto schema = std::make_shared<Schema>();
   schema->motions = {"reach the blue block", "lift the grasped blue block"};
   TaskKnowledge k;
@@ -81,7 +86,7 @@ void BM_learn_mpe_evaluate(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * std::int64_t(n));
 }
-BENCHMARK(BM_learn_mpe_evaluate)->Arg(1)->Arg(64)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_learn_mpe_evaluate)->Args({1, 0})->Args({64, 0})->Args({64, 1})->Unit(benchmark::kMicrosecond);
 
 void BM_learn_classifier_states(benchmark::State& state) {
   const Frames data(8);

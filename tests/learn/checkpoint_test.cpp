@@ -124,6 +124,41 @@ TEST_CASE("a conv MPE checkpoint keeps its input height; files from before it re
   }
 }
 
+TEST_CASE("a conv MPE checkpoint keeps its keypoint gains; files from before them read without",
+          "[learn][checkpoint]") {
+  using Conv = MotionProgressModel<ConvEncoder<float>>;
+  nn::Rng rng(4);
+  test::SyntheticVideos v(1, 1, 0);
+  const auto& frames = v.motion[0].frames;
+  Conv m(ConvEncoder<float>({.input = 8, .channels = {3}, .dim = 5, .keypoints = true}, rng), 6, {.hidden = {7}}, rng);
+  nn::Parameters<float> params;
+  m.collect(params);
+  for (auto& p : params)
+    if (p.name == "encoder.keypoints.gain") *p.value << 0.5f, 2.f, 7.f;  // trained gains, not the initial ones
+  safetensors::Writer w;
+  write_mpe(w, m, "mpe.");
+  const Conv back = read_mpe<ConvEncoder<float>>(safetensors::from_bytes(w.to_bytes(), "keypoints"), "mpe.");
+  CHECK(back.encoder().config().keypoints);
+  nn::Mat<float> f1, m1, p1, f2, m2, p2;
+  Conv::tape_type t1, t2;
+  m.forward(frames, f1, m1, p1, t1);
+  back.forward(frames, f2, m2, p2, t2);
+  CHECK(p1 == p2);
+  CHECK(m1 == m2);
+  // Without the key (a file from before keypoints) the encoder has none, and then the file's gains and its wider
+  // first MLP layer do not fit: refused, not read into the wrong shapes.
+  auto before = to_json(m.encoder().config());
+  before.erase("keypoints");
+  w.metadata("mpe.encoder", before.dump());
+  CHECK_THROWS_WITH(read_mpe<ConvEncoder<float>>(safetensors::from_bytes(w.to_bytes(), "old"), "mpe."),
+                    Catch::Contains("mpe.encoder.mlp.0.weight") && Catch::Contains("expected [5, 48]"));
+  auto j = to_json(m.encoder().config());
+  j["keypoints"] = "yes";
+  w.metadata("mpe.encoder", j.dump());
+  CHECK_THROWS_WITH(read_mpe<ConvEncoder<float>>(safetensors::from_bytes(w.to_bytes(), "bad"), "mpe."),
+                    Catch::Contains("mpe.encoder") && Catch::Contains("bad"));
+}
+
 TEST_CASE("bad MPE checkpoints give clear errors", "[learn][checkpoint]") {
   Model m = make_model(1);
   SECTION("wrong names") {

@@ -145,26 +145,45 @@ TEST_CASE("with the context on the motion head only, progress reads the single f
 
 TEST_CASE("the convolutional encoder's im2col/col2im backward matches finite differences", "[learn][gradient]") {
   // Square input, and a taller one (input_height: frames of camera views stacked), whose rows and columns differ.
-  for (int height : {0, 11})
-    for (const auto& w : {term_weights[0], term_weights[3]}) {
-      INFO("input height " << height);
-      nn::Rng rng(6);
-      ConvEncoder<double> enc({.input = 7, .input_height = height, .channels = {3, 4}, .kernel = 3, .stride = 2,
-                               .pad = 1, .hidden = {5}, .dim = 8},
-                              rng);
-      CHECK(enc.input_height() == (height ? height : 7));
-      MotionProgressModel<ConvEncoder<double>> model(enc, 6, {.hidden = {9}}, rng);
-      check_gradients(model, NegativeL2{}, w, 1e-5);  // many entries behind zero padding and ReLU are ~1e-7
-    }
+  // With keypoints, the spatial softmax's gradient joins the last map's before its ReLU, and its gains train;
+  // height 14 is two square views, each with keypoints of its own.
+  for (bool keypoints : {false, true})
+    for (int height : {0, 11, 14})
+      for (const auto& w : {term_weights[0], term_weights[3]}) {
+        INFO("input height " << height << ", keypoints " << keypoints);
+        nn::Rng rng(height == 14 ? 7 : 6);  // seed 6 at 14 puts a ReLU within 1e-5 of its kink (fine at 1e-7)
+        ConvEncoder<double> enc({.input = 7, .input_height = height, .channels = {3, 4}, .kernel = 3, .stride = 2,
+                                 .pad = 1, .hidden = {5}, .dim = 8, .keypoints = keypoints},
+                                rng);
+        CHECK(enc.input_height() == (height ? height : 7));
+        nn::Parameters<double> params;
+        enc.collect(params, "");
+        CHECK(params.size() == (keypoints ? 9u : 8u));  // 2 convolutions and 2 MLP layers of 2, and the gains
+        // The MLP reads the last map, 4 channels of 2 x 2 (7 x 7 input), 3 x 2 (7 x 11) or 4 x 2 (7 x 14), and
+        // 2 coordinates per channel and view.
+        const int map = 4 * 2 * (height == 11 ? 3 : height == 14 ? 4 : 2), views = height == 14 ? 2 : 1;
+        CHECK(params[keypoints ? 5 : 4].shape == std::vector<std::int64_t>{5, map + (keypoints ? 8 * views : 0)});
+        MotionProgressModel<ConvEncoder<double>> model(enc, 6, {.hidden = {9}}, rng);
+        check_gradients(model, NegativeL2{}, w, 1e-5);  // many entries behind zero padding and ReLU are ~1e-7
+      }
   nn::Rng rng(1);
   CHECK_THROWS_AS(ConvEncoder<double>({.input = 2, .channels = {4}, .kernel = 5, .stride = 1, .pad = 0}, rng), shape_error);
   CHECK_THROWS_AS(ConvEncoder<double>({.input = 8, .input_height = -1, .channels = {4}}, rng), shape_error);
+  // Two views of 4 x 4 end in a 1 x 1 map, which has no row for each view's keypoints.
+  CHECK_THROWS_WITH(ConvEncoder<double>({.input = 4, .input_height = 8, .channels = {2, 2, 2}, .kernel = 3, .stride = 2,
+                                         .pad = 1, .keypoints = true},
+                                        rng),
+                    Catch::Contains("1 rows do not split into 2 views"));
 }
 
 TEST_CASE("a batch large enough for parallel blocks gives exact gradients and the same bits on any number of threads",
           "[learn][gradient]") {
+  const bool keypoints = GENERATE(false, true);
+  INFO("keypoints " << keypoints);
   nn::Rng rng(7);
-  ConvEncoder<double> enc({.input = 6, .channels = {3, 4}, .kernel = 3, .stride = 2, .pad = 1, .hidden = {}, .dim = 5}, rng);
+  ConvEncoder<double> enc({.input = 6, .channels = {3, 4}, .kernel = 3, .stride = 2, .pad = 1, .hidden = {}, .dim = 5,
+                           .keypoints = keypoints},
+                          rng);
   std::vector<Image> images;
   for (int i = 0; i < 37; ++i) {  // above nn::conv_parallel_images, in blocks of 9 and 10 images
     Image im(6, 6);
@@ -208,6 +227,40 @@ TEST_CASE("a batch large enough for parallel blocks gives exact gradients and th
   const double err = test::max_gradient_error(params, loss, 1e-5, 1e-5, &where);
   INFO("worst: " << where);
   CHECK(err < 1e-4);
+}
+
+TEST_CASE("the spatial softmax puts a channel's keypoint where its map peaks and sharpens with its gain",
+          "[learn][gradient]") {
+  // A 3 high x 5 wide map of 2 channels, for 2 images: channel 0 peaks at column 4 of row 0 (x = 1, y = -1) in
+  // image 0 and at column 1 of row 2 (x = -0.5, y = 1) in image 1; channel 1 is flat (its keypoint the centre).
+  nn::SpatialSoftmax<double> softmax(3, 5, 2);
+  nn::Mat<double> map = nn::Mat<double>::Zero(2 * 15, 2);
+  map(0 * 5 + 4, 0) = 30;
+  map(15 + 2 * 5 + 1, 0) = 30;
+  nn::Mat<double> p, keypoints;
+  softmax.forward(map, 2, p, keypoints);
+  CHECK(keypoints(0, 0) == Approx(1).margin(1e-9));
+  CHECK(keypoints(0, 1) == Approx(-1).margin(1e-9));
+  CHECK(keypoints(1, 0) == Approx(-0.5).margin(1e-9));
+  CHECK(keypoints(1, 1) == Approx(1).margin(1e-9));
+  for (int n : {0, 1}) {
+    CHECK(keypoints(n, 2) == Approx(0).margin(1e-12));
+    CHECK(keypoints(n, 3) == Approx(0).margin(1e-12));
+    CHECK(p.middleRows(n * 15, 15).colwise().sum().isApproxToConstant(1.0, 1e-12));
+  }
+  // A weak peak (1 against 0) pulls the keypoint only part of the way; a gain of 30 makes it the strong one.
+  map(0 * 5 + 4, 0) = 1;
+  softmax.forward(map, 2, p, keypoints);
+  CHECK(keypoints(0, 0) > 0.05);
+  CHECK(keypoints(0, 0) < 0.5);
+  softmax.gain(0, 0) = 30;
+  softmax.forward(map, 2, p, keypoints);
+  CHECK(keypoints(0, 0) == Approx(1).margin(1e-9));
+  // A one-pixel map has its keypoint at 0, whatever it holds.
+  nn::SpatialSoftmax<double> single(1, 1, 1);
+  single.forward(nn::Mat<double>::Constant(1, 1, 5.0), 1, p, keypoints);
+  CHECK(keypoints(0, 0) == 0);
+  CHECK(keypoints(0, 1) == 0);
 }
 
 TEST_CASE("a frozen encoder trains the heads only, with exact gradients", "[learn][gradient]") {

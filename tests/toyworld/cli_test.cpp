@@ -99,15 +99,34 @@ TEST_CASE("train-reward trains the MPE at the dataset's frame size", "[toyworld]
   CHECK(nlohmann::json::parse(f.metadata().at("mpe.encoder"))["input"] == 48);
   CHECK(run_toyworld("eval-reward --data " + data.string() + " --model " + model.string()) == 0);
 
-  // A dataset of two camera views (make-dataset --views 2): the MPE reads the 48 x 96 frames whole.
+  // A dataset of two camera views (make-dataset --views 2): the MPE reads the 48 x 96 frames whole, here with the
+  // spatial softmax's keypoints too.
   const fs::path two = scratch("size-data-views"), two_model = scratch("size-model-views.safetensors");
   REQUIRE(run_toyworld(tiny + "--size 48 --views 2 --out " + two.string()) == 0);
   REQUIRE(run_toyworld("train-reward --data " + two.string() + " --out " + two_model.string() +
-                       " --steps 2 --state-steps 2") == 0);
-  const auto encoder = nlohmann::json::parse(victor::safetensors::open(two_model).metadata().at("mpe.encoder"));
+                       " --steps 2 --state-steps 2 --keypoints") == 0);
+  const auto two_file = victor::safetensors::open(two_model);
+  const auto encoder = nlohmann::json::parse(two_file.metadata().at("mpe.encoder"));
   CHECK(encoder["input"] == 48);
   CHECK(encoder["input_height"] == 96);
+  CHECK(encoder["keypoints"] == true);
+  CHECK(two_file.contains("mpe.encoder.keypoints.gain"));
   CHECK(run_toyworld("eval-reward --data " + two.string() + " --model " + two_model.string()) == 0);
+
+  // --resume continues a model on frames it reads, and refuses a dataset or options its MPE does not fit,
+  // naming both, before anything is written.
+  const fs::path resumed = scratch("size-model-resumed.safetensors");
+  REQUIRE(run_toyworld("train-reward --data " + two.string() + " --out " + resumed.string() + " --resume " +
+                       two_model.string() + " --steps 4 --keypoints") == 0);
+  CHECK(victor::safetensors::open(resumed).metadata().at("mpe.adam.step") == "4");  // 2 steps, then 2 more
+  const fs::path unresumed = scratch("size-model-unresumed.safetensors");
+  refused("train-reward --data " + data.string() + " --out " + unresumed.string() + " --resume " +
+              two_model.string() + " --steps 4 --keypoints",
+          2, "reads 48x96 frames with keypoints, but dataset '" + data.string() + "' with these options needs 48x48");
+  refused("train-reward --data " + two.string() + " --out " + unresumed.string() + " --resume " + two_model.string() +
+              " --steps 4",
+          2, "needs 48x96 frames without keypoints");
+  CHECK_FALSE(fs::exists(unresumed));
 
   const fs::path small = scratch("size-data-24"), unwritten = scratch("size-refused.safetensors");
   REQUIRE(run_toyworld(tiny + "--size 24 --out " + small.string()) == 0);

@@ -31,9 +31,9 @@ inline constexpr std::array<std::string_view, 33> shared_option_names = {
     "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
     "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--views", "--context-lag",
     "--anchor", "--progress-ema", "--lambda-m", "--success-bonus", "--seed"};
-inline constexpr std::array<std::string_view, 7> shared_switch_names = {
+inline constexpr std::array<std::string_view, 8> shared_switch_names = {
     "--mpe-ensemble", "--in-order-motions", "--motion-context-only", "--anchor-to-go", "--anchor-elapsed",
-    "--held-progress", "--skip-start-frame"};
+    "--held-progress", "--skip-start-frame", "--keypoints"};
 inline constexpr std::string_view shared_options_usage =
     "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] "
     "[--expert-demonstrations N] [--ppo-lr X] "
@@ -43,7 +43,7 @@ inline constexpr std::string_view shared_options_usage =
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
     "[--anchor W [--anchor-to-go | --anchor-elapsed]] "
     "[--lambda-m L] [--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] "
-    "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--frame-size N] [--views 1|2] "
+    "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--frame-size N] [--views 1|2] [--keypoints] "
     "[--context-lag K [--motion-context-only]] [--progress-ema A | --held-progress] [--seed S]";
 
 // Parses a command line of the command's `own` options and the shared ones.
@@ -107,6 +107,7 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   // has the MPE read them whole.
   o.zoo.frame = a.number("--frame-size", o.zoo.frame, toyworld::smallest_mpe_frame, toyworld::largest_mpe_frame);
   o.zoo.views = a.number("--views", o.zoo.views, 1, toyworld::Renderer::max_views);
+  o.zoo.mpe.encoder.keypoints = a.flag("--keypoints");  // the MPE's encoder also reads a spatial softmax
   const auto seed = a.number<std::uint64_t>("--seed", 0, 0, UINT64_MAX);
   o.zoo.seed = o.zoo.mpe.train.seed = o.zoo.liv.seed = o.zoo.lorel.seed = seed;
   o.zoo.threads = o.experiment.threads;

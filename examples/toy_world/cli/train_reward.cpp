@@ -1,8 +1,8 @@
 // victor-toyworld train-reward: trains the Motion Progress Evaluator (§4.3) and the object-state classifier
 // (§4.2) on the dataset's motion-level and arbitrary-movement training videos, and saves both in one file.
-#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -14,11 +14,17 @@
 namespace victor::toyworld {
 namespace {
 
+// What an MPE's encoder reads, for a refusal: "48x96 frames with keypoints".
+std::string encoder_reading(const ConvEncoderConfig& e) {
+  return std::to_string(e.input) + "x" + std::to_string(e.input_height ? e.input_height : e.input) + " frames " +
+         (e.keypoints ? "with" : "without") + " keypoints";
+}
+
 int run(const std::vector<std::string>& argv) {
   const cli::Args args(argv, {"--data", "--out", "--steps", "--state-steps", "--seed", "--resume", "--lr", "--context-lag",
                         "--anchor", "--progress-contrast"},
                        {"--no-tcn", "--no-mcn", "--no-lfcn", "--anchor-to-go", "--anchor-elapsed",
-                        "--motion-context-only"});
+                        "--motion-context-only", "--keypoints"});
   const std::filesystem::path data_dir = args.required("--data"), out = args.required("--out");
   LearnedRewardSettings s;
   s.mpe.steps = args.number<long>("--steps", s.mpe.steps, 1, 10'000'000);
@@ -38,7 +44,7 @@ int run(const std::vector<std::string>& argv) {
   const DatasetReader train(data_dir, Split::train);
   // The MPE reads frames at the dataset's size (make-dataset --size and --views, as experiment's --frame-size and
   // --views): its encoder resamples any other size, so a larger render read at 64 would gain nothing.
-  const int width = train.width(), views = train.height() / std::max(1, width);
+  const int width = train.width(), views = train.height() / width;  // the reader refuses widths under 8
   if (width < smallest_mpe_frame || width > largest_mpe_frame || views < 1 || views > Renderer::max_views ||
       train.height() != views * width)
     throw format_error("dataset '" + data_dir.string() + "': frames are " + std::to_string(width) + "x" +
@@ -49,6 +55,7 @@ int run(const std::vector<std::string>& argv) {
                        " views of that size high (make-dataset --size N --views V)");
   s.encoder.input = width;
   s.encoder.input_height = views > 1 ? train.height() : 0;
+  s.encoder.keypoints = args.flag("--keypoints");
   const auto motion = episode_videos(train, EpisodeKind::motion, map);
   const auto arbitrary = episode_videos(train, EpisodeKind::arbitrary, map);
   if (motion.empty()) throw format_error("dataset '" + data_dir.string() + "': no motion videos in the train split");
@@ -63,6 +70,10 @@ int run(const std::vector<std::string>& argv) {
   const Matrix text = motion_text_table(*schema, model.text);
   MpeTrainer<LearnedMpe> trainer(model.mpe, text, s.mpe, stage_rivals(*schema));
   if (resume) {
+    const ConvEncoderConfig& e = model.mpe.encoder().config();
+    if (e.input != s.encoder.input || e.input_height != s.encoder.input_height || e.keypoints != s.encoder.keypoints)
+      throw cli::usage_error("--resume " + *resume + ": its MPE reads " + encoder_reading(e) + ", but dataset '" +
+                        data_dir.string() + "' with these options needs " + encoder_reading(s.encoder));
     trainer.load_state(safetensors::open(*resume), "mpe.");
     std::fprintf(stderr, "resuming from step %ld of %ld\n", trainer.step_count(), s.mpe.steps);
   }
@@ -96,6 +107,6 @@ VICTOR_TOYWORLD_COMMAND(train_reward, {"train-reward", "train the MPE and the ob
                                        "--data DIR --out MODEL.safetensors [--steps N] [--state-steps N] [--seed S] "
                                        "[--lr LR] [--context-lag K [--motion-context-only]] "
                                        "[--anchor W [--anchor-to-go | --anchor-elapsed]] [--progress-contrast W] "
-                                       "[--resume MODEL.safetensors] "
+                                       "[--keypoints] [--resume MODEL.safetensors] "
                                        "[--no-tcn] [--no-mcn] [--no-lfcn]",
                                        victor::toyworld::run});

@@ -1,8 +1,11 @@
 // A small trainable convolutional image encoder for toy frames: strided 2-D convolutions with ReLU (each an
 // im2col GEMM, exact backward by col2im), then an MLP to the embedding; satisfies ImageEncoder and
 // TrainableImageEncoder. Translation-equivariant, so it sees a gripper next to a block anywhere on the table.
+// Optionally (keypoints) the MLP also reads a spatial softmax of the last convolution (Levine et al., "End-to-End
+// Training of Deep Visuomotor Policies", 2016): per channel, where its activation peaks, as coordinates.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <span>
 #include <string>
@@ -23,6 +26,11 @@ struct ConvEncoderConfig {
   int kernel = 4, stride = 2, pad = 1;   // shared by every convolution: 4/2/1 halves the size
   std::vector<int> hidden{};        // hidden widths of the MLP after the convolutions
   int dim = 128;                    // embedding width (the base embedding f of §4.3)
+  // Beyond the paper: the MLP reads, beside the flattened last map, each of its channels' expected (x, y) in
+  // [-1, 1] under a softmax over positions of gain_c x the channel's pre-ReLU map (gain_c trained, from 1), so a
+  // distance such as gripper to block, a reach's progress, is a difference of two inputs. A frame of views stacked
+  // (input_height a multiple of input) has keypoints per view, so one channel finds the gripper in each.
+  bool keypoints = false;
 };
 
 namespace nn {
@@ -156,6 +164,69 @@ struct Conv2d {
   }
 };
 
+// A spatial softmax over a map of pixel rows ((images·h·w) x c): per image and channel, p = softmax over the h·w
+// positions of gain_c · map, and the keypoint (Σ p x, Σ p y), x and y spanning [-1, 1] across the map (0 for a
+// size of 1). Output images x 2c, the columns (x, y) per channel.
+template <class T>
+struct SpatialSoftmax {
+  int h = 0, w = 0, c = 0;
+  Mat<T> gain, gain_grad;  // 1 x c
+
+  SpatialSoftmax() = default;
+  SpatialSoftmax(int height, int width, int channels)
+      : h(height), w(width), c(channels), gain(Mat<T>::Ones(1, channels)), gain_grad(Mat<T>::Zero(1, channels)) {}
+
+  static T coordinate(int i, int size) { return size > 1 ? T(-1) + T(2) * T(i) / T(size - 1) : T(0); }
+
+  // softmax: the p of every position, kept for backward.
+  void forward(const Mat<T>& map, Eigen::Index images, Mat<T>& softmax, Mat<T>& keypoints) const {
+    const Eigen::Index hw = Eigen::Index(h) * w;
+    softmax.resize(map.rows(), c);
+    keypoints.resize(images, 2 * c);
+    for_each_index(images, images >= conv_parallel_images, [&](Eigen::Index n) {
+      auto p = softmax.middleRows(n * hw, hw).array();
+      p = map.middleRows(n * hw, hw).array().rowwise() * gain.row(0).array();
+      const Eigen::Array<T, 1, Eigen::Dynamic> peak = p.colwise().maxCoeff();
+      p = (p.rowwise() - peak).exp();  // shifted by the peak: no overflow
+      const Eigen::Array<T, 1, Eigen::Dynamic> total = p.colwise().sum();
+      p.rowwise() /= total;
+      for (int ch = 0; ch < c; ++ch) {
+        T x = 0, y = 0;
+        for (int i = 0; i < hw; ++i) {
+          x += p(i, ch) * coordinate(i % w, w);
+          y += p(i, ch) * coordinate(i / w, h);
+        }
+        keypoints(n, 2 * ch) = x, keypoints(n, 2 * ch + 1) = y;
+      }
+    });
+  }
+
+  // Adds dL/dmap to dmap and accumulates dL/dgain, from dL/dkeypoints. With s = gain · map,
+  // dL/ds_i = p_i ((x_i - x̄) dL/dx̄ + (y_i - ȳ) dL/dȳ).
+  void backward(const Mat<T>& map, const Mat<T>& softmax, const Mat<T>& keypoints, const Mat<T>& dkeypoints,
+                Eigen::Index images, Mat<T>& dmap) {
+    const Eigen::Index hw = Eigen::Index(h) * w;
+    Mat<T> dgain = Mat<T>::Zero(images, c);  // per image, summed in image order: the same bits on any threads
+    for_each_index(images, images >= conv_parallel_images, [&](Eigen::Index n) {
+      for (int ch = 0; ch < c; ++ch) {
+        const T gx = dkeypoints(n, 2 * ch), gy = dkeypoints(n, 2 * ch + 1);
+        const T x = keypoints(n, 2 * ch), y = keypoints(n, 2 * ch + 1);
+        for (int i = 0; i < hw; ++i) {
+          const Eigen::Index r = n * hw + i;
+          const T ds = softmax(r, ch) * ((coordinate(i % w, w) - x) * gx + (coordinate(i / w, h) - y) * gy);
+          dmap(r, ch) += gain(0, ch) * ds;
+          dgain(n, ch) += map(r, ch) * ds;
+        }
+      }
+    });
+    gain_grad += dgain.colwise().sum();
+  }
+
+  void collect(Parameters<T>& out, const std::string& prefix) {
+    out.push_back({prefix + "gain", &gain, &gain_grad, {c}});
+  }
+};
+
 }  // namespace nn
 
 template <class T = float>
@@ -165,6 +236,7 @@ class ConvEncoder {
   struct tape_type {
     nn::Mat<T> pixels;  // (images·input·input) x 3: the frames as pixel rows
     std::vector<nn::Mat<T>> patches, pre, post;  // per convolution
+    nn::Mat<T> softmax, keypoints;  // the spatial softmax's p and keypoints (config keypoints)
     nn::MlpTape<T> mlp;
     nn::Mat<T> flat, grad;  // scratch
     // Per convolution, the gradients at its output, before its ReLU and at its patches: kept, since freeing and
@@ -182,7 +254,13 @@ class ConvEncoder {
       convs_.emplace_back(h, w, c, out, config_.kernel, config_.stride, config_.pad, rng);
       h = convs_.back().out_h(), w = convs_.back().out_w(), c = out;
     }
-    std::vector<int> widths{h * w * c};
+    if (config_.keypoints) {
+      if (h % views() != 0)
+        throw shape_error("ConvEncoder: keypoints are per view, but the last map's " + std::to_string(h) +
+                          " rows do not split into " + std::to_string(views()) + " views");
+      keypoints_ = nn::SpatialSoftmax<T>(h / views(), w, c);
+    }
+    std::vector<int> widths{h * w * c + (config_.keypoints ? 2 * c * views() : 0)};
     widths.insert(widths.end(), config_.hidden.begin(), config_.hidden.end());
     widths.push_back(config_.dim);
     mlp_ = nn::Mlp<T>(widths, nn::Activation::relu, rng);
@@ -191,6 +269,8 @@ class ConvEncoder {
   const ConvEncoderConfig& config() const { return config_; }
   std::size_t dim() const { return std::size_t(config_.dim); }
   int input_height() const { return config_.input_height ? config_.input_height : config_.input; }
+  // Square views stacked in a frame: input_height / input when a multiple, else 1.
+  int views() const { return input_height() % config_.input == 0 ? input_height() / config_.input : 1; }
 
   void encode(std::span<const ImageView> batch, Matrix& out) const {
     thread_local tape_type tape;
@@ -215,7 +295,19 @@ class ConvEncoder {
       convs_[l].forward(tape.patches[l], images, tape.pre[l]);
       tape.post[l] = tape.pre[l].cwiseMax(T(0));
     }
-    tape.flat = Eigen::Map<const nn::Mat<T>>(tape.post.back().data(), images, images ? tape.post.back().size() / images : 0);
+    const auto& last = tape.post.back();
+    const Eigen::Index map_width = images ? last.size() / images : 0;
+    if (!config_.keypoints) {
+      tape.flat = Eigen::Map<const nn::Mat<T>>(last.data(), images, map_width);
+    } else {
+      // Each view's part of the map is a block of whole rows: the views are softmaxed as images of their own,
+      // and the (images·views) x 2c keypoints read row-major as images x (views·2c).
+      keypoints_.forward(tape.pre.back(), images * views(), tape.softmax, tape.keypoints);
+      const Eigen::Index points = tape.keypoints.size() / std::max<Eigen::Index>(images, 1);
+      tape.flat.resize(images, map_width + points);
+      tape.flat.leftCols(map_width) = Eigen::Map<const nn::Mat<T>>(last.data(), images, map_width);
+      tape.flat.rightCols(points) = Eigen::Map<const nn::Mat<T>>(tape.keypoints.data(), images, points);
+    }
     mlp_.forward(tape.flat, f, tape.mlp);
   }
 
@@ -226,9 +318,18 @@ class ConvEncoder {
     tape.upstream.resize(convs_.size());
     tape.dpre.resize(convs_.size());
     tape.grad_patches.resize(convs_.size());
-    tape.upstream.back() = Eigen::Map<const nn::Mat<T>>(tape.grad.data(), tape.post.back().rows(), tape.post.back().cols());
+    const auto& last = tape.post.back();
+    const Eigen::Index map_width = images ? last.size() / images : 0;
+    tape.upstream.back().resize(last.rows(), last.cols());
+    Eigen::Map<nn::Mat<T>>(tape.upstream.back().data(), images, map_width) = tape.grad.leftCols(map_width);
     for (std::size_t l = convs_.size(); l-- > 0;) {
       tape.dpre[l] = (tape.pre[l].array() > T(0)).select(tape.upstream[l], T(0));
+      if (config_.keypoints && l + 1 == convs_.size()) {  // the keypoints read the last map before its ReLU
+        const nn::Mat<T> dpoints = tape.grad.rightCols(tape.flat.cols() - map_width);
+        keypoints_.backward(tape.pre[l], tape.softmax, tape.keypoints,
+                            Eigen::Map<const nn::Mat<T>>(dpoints.data(), tape.keypoints.rows(), tape.keypoints.cols()),
+                            images * views(), tape.dpre[l]);
+      }
       if (l == 0) {
         convs_[0].backward(tape.patches[0], tape.dpre[0], images, nullptr);
         break;
@@ -240,12 +341,14 @@ class ConvEncoder {
 
   void collect(nn::Parameters<T>& out, const std::string& prefix) {
     for (std::size_t l = 0; l < convs_.size(); ++l) convs_[l].collect(out, prefix + "conv" + std::to_string(l) + ".");
+    if (config_.keypoints) keypoints_.collect(out, prefix + "keypoints.");
     mlp_.collect(out, prefix + "mlp.");
   }
 
  private:
   ConvEncoderConfig config_;
   std::vector<nn::Conv2d<T>> convs_;
+  nn::SpatialSoftmax<T> keypoints_;  // sized when config keypoints
   nn::Mlp<T> mlp_;
 };
 

@@ -33,7 +33,7 @@ inline nlohmann::json to_json(const PixelEncoderConfig& c) {
 }
 inline nlohmann::json to_json(const ConvEncoderConfig& c) {
   return {{"input", c.input}, {"input_height", c.input_height}, {"channels", c.channels}, {"kernel", c.kernel},
-          {"stride", c.stride}, {"pad", c.pad}, {"hidden", c.hidden}, {"dim", c.dim}};
+          {"stride", c.stride}, {"pad", c.pad}, {"hidden", c.hidden}, {"dim", c.dim}, {"keypoints", c.keypoints}};
 }
 inline nlohmann::json to_json(const MpeHeadConfig& c) {
   return {{"hidden", c.hidden},
@@ -116,6 +116,7 @@ inline void read_config(const safetensors::File& f, const std::string& key, Conv
     c.pad = j.at("pad");
     c.hidden = j.at("hidden").get<std::vector<int>>();
     c.dim = j.at("dim");
+    c.keypoints = j.value("keypoints", false);  // absent in checkpoints from before it: no keypoints
   });
   check_input_size(f, key, out.input);
   if (out.input_height != 0) check_input_size(f, key, out.input_height);
