@@ -59,11 +59,11 @@ struct ZooSettings {
   int frame = 64;
   // Beyond the paper: camera views per frame (toyworld::Renderer), stacked (--views). 1, the paper's single
   // camera: drawer and box policies park along the front camera's line of sight, where only the gripper's shadow
-  // moves. Off: with 2 the MPE's progress fell
-  // against the oracle's on 14.6% of the experts' steps (17.7% with 1), open the box and open the drawer were
-  // learned on every PPO seed (1.00 and 0.98, against 0.33 and 0.33), but reach the blue block and move it to the
-  // drawer fell to 0.22 and 0 (1.00 and 0.94) and the 11-task sum (3 PPO seeds, video set 0) was 4.94 against
-  // 5.42, with PPO at about 2000 steps/s against 3800 (issue 5's notes).
+  // moves. Off: with 2 the MPE's progress fell against the oracle's on 14.6% of the experts' steps (17.7% with
+  // 1), open the box and open the drawer were learned on every PPO seed (1.00 and 0.98, against 0.33 and 0.33),
+  // but reach the blue block and move it to the drawer fell to 0.22 and 0 (1.00 and 0.94) and the 11-task sum
+  // (3 PPO seeds, video set 0) was 4.94 against 5.42, with PPO at about 2000 steps/s against 3800 (issue 5's
+  // notes).
   int views = 1;
   double validation_share = 0.2;  // held-out motion videos per motion, as a share of per_motion (at least 2)
   // Beyond the paper: the share of motion videos (training and held-out) that start where another object's stage

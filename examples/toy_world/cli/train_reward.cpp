@@ -16,7 +16,7 @@ namespace {
 
 // What an MPE's encoder reads, for a refusal: "48x96 frames with keypoints".
 std::string encoder_reading(const ConvEncoderConfig& e) {
-  return std::to_string(e.input) + "x" + std::to_string(e.input_height ? e.input_height : e.input) + " frames " +
+  return std::to_string(e.input) + "x" + std::to_string(e.height()) + " frames " +
          (e.keypoints ? "with" : "without") + " keypoints";
 }
 
@@ -56,24 +56,26 @@ int run(const std::vector<std::string>& argv) {
   s.encoder.input = width;
   s.encoder.input_height = views > 1 ? train.height() : 0;
   s.encoder.keypoints = args.flag("--keypoints");
+
+  const auto resume = args.get("--resume");
+  nn::Rng rng(s.mpe.seed * 7919 + 1);
+  LearnedReward model =
+      resume ? LearnedReward::load(*resume, *schema)
+             : LearnedReward{s.text, LearnedMpe(ConvEncoder<float>(s.encoder, rng), s.text.dim(), s.heads, rng),
+                             StateClassifier<float>(*schema, s.text, s.states, rng),
+                             std::vector<float>(schema->objects.size(), s.state_hold_margin)};
+  if (const ConvEncoderConfig& e = model.mpe.encoder().config();  // refused before the videos are read
+      resume && (e.input != s.encoder.input || e.height() != s.encoder.height() || e.keypoints != s.encoder.keypoints))
+    throw cli::usage_error("--resume " + *resume + ": its MPE reads " + encoder_reading(e) + ", but dataset '" +
+                           data_dir.string() + "' with these options needs " + encoder_reading(s.encoder));
   const auto motion = episode_videos(train, EpisodeKind::motion, map);
   const auto arbitrary = episode_videos(train, EpisodeKind::arbitrary, map);
   if (motion.empty()) throw format_error("dataset '" + data_dir.string() + "': no motion videos in the train split");
   const auto start = std::chrono::steady_clock::now();
 
-  const auto resume = args.get("--resume");
-  nn::Rng rng(s.mpe.seed * 7919 + 1);
-  LearnedReward model = resume ? LearnedReward::load(*resume, *schema)
-                               : LearnedReward{s.text, LearnedMpe(ConvEncoder<float>(s.encoder, rng), s.text.dim(), s.heads, rng),
-                                               StateClassifier<float>(*schema, s.text, s.states, rng),
-                                               std::vector<float>(schema->objects.size(), s.state_hold_margin)};
   const Matrix text = motion_text_table(*schema, model.text);
   MpeTrainer<LearnedMpe> trainer(model.mpe, text, s.mpe, stage_rivals(*schema));
   if (resume) {
-    const ConvEncoderConfig& e = model.mpe.encoder().config();
-    if (e.input != s.encoder.input || e.input_height != s.encoder.input_height || e.keypoints != s.encoder.keypoints)
-      throw cli::usage_error("--resume " + *resume + ": its MPE reads " + encoder_reading(e) + ", but dataset '" +
-                        data_dir.string() + "' with these options needs " + encoder_reading(s.encoder));
     trainer.load_state(safetensors::open(*resume), "mpe.");
     std::fprintf(stderr, "resuming from step %ld of %ld\n", trainer.step_count(), s.mpe.steps);
   }

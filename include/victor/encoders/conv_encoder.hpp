@@ -31,6 +31,8 @@ struct ConvEncoderConfig {
   // distance such as gripper to block, a reach's progress, is a difference of two inputs. A frame of views stacked
   // (input_height a multiple of input) has keypoints per view, so one channel finds the gripper in each.
   bool keypoints = false;
+
+  int height() const { return input_height ? input_height : input; }  // the rows of the frames read
 };
 
 namespace nn {
@@ -203,7 +205,7 @@ struct SpatialSoftmax {
 
   // Adds dL/dmap to dmap and accumulates dL/dgain, from dL/dkeypoints. With s = gain · map,
   // dL/ds_i = p_i ((x_i - x̄) dL/dx̄ + (y_i - ȳ) dL/dȳ).
-  void backward(const Mat<T>& map, const Mat<T>& softmax, const Mat<T>& keypoints, const Mat<T>& dkeypoints,
+  void backward(const Mat<T>& map, const Mat<T>& softmax, const Mat<T>& keypoints, Eigen::Ref<const Mat<T>> dkeypoints,
                 Eigen::Index images, Mat<T>& dmap) {
     const Eigen::Index hw = Eigen::Index(h) * w;
     Mat<T> dgain = Mat<T>::Zero(images, c);  // per image, summed in image order: the same bits on any threads
@@ -260,7 +262,7 @@ class ConvEncoder {
                           " rows do not split into " + std::to_string(views()) + " views");
       keypoints_ = nn::SpatialSoftmax<T>(h / views(), w, c);
     }
-    std::vector<int> widths{h * w * c + (config_.keypoints ? 2 * c * views() : 0)};
+    std::vector<int> widths{h * w * c + keypoint_width()};
     widths.insert(widths.end(), config_.hidden.begin(), config_.hidden.end());
     widths.push_back(config_.dim);
     mlp_ = nn::Mlp<T>(widths, nn::Activation::relu, rng);
@@ -268,7 +270,7 @@ class ConvEncoder {
 
   const ConvEncoderConfig& config() const { return config_; }
   std::size_t dim() const { return std::size_t(config_.dim); }
-  int input_height() const { return config_.input_height ? config_.input_height : config_.input; }
+  int input_height() const { return config_.height(); }
   // Square views stacked in a frame: input_height / input when a multiple, else 1.
   int views() const { return input_height() % config_.input == 0 ? input_height() / config_.input : 1; }
 
@@ -303,7 +305,7 @@ class ConvEncoder {
       // Each view's part of the map is a block of whole rows: the views are softmaxed as images of their own,
       // and the (images·views) x 2c keypoints read row-major as images x (views·2c).
       keypoints_.forward(tape.pre.back(), images * views(), tape.softmax, tape.keypoints);
-      const Eigen::Index points = tape.keypoints.size() / std::max<Eigen::Index>(images, 1);
+      const Eigen::Index points = keypoint_width();
       tape.flat.resize(images, map_width + points);
       tape.flat.leftCols(map_width) = Eigen::Map<const nn::Mat<T>>(last.data(), images, map_width);
       tape.flat.rightCols(points) = Eigen::Map<const nn::Mat<T>>(tape.keypoints.data(), images, points);
@@ -325,7 +327,7 @@ class ConvEncoder {
     for (std::size_t l = convs_.size(); l-- > 0;) {
       tape.dpre[l] = (tape.pre[l].array() > T(0)).select(tape.upstream[l], T(0));
       if (config_.keypoints && l + 1 == convs_.size()) {  // the keypoints read the last map before its ReLU
-        const nn::Mat<T> dpoints = tape.grad.rightCols(tape.flat.cols() - map_width);
+        const nn::Mat<T> dpoints = tape.grad.rightCols(keypoint_width());  // contiguous: read as images·views rows
         keypoints_.backward(tape.pre[l], tape.softmax, tape.keypoints,
                             Eigen::Map<const nn::Mat<T>>(dpoints.data(), tape.keypoints.rows(), tape.keypoints.cols()),
                             images * views(), tape.dpre[l]);
@@ -346,6 +348,9 @@ class ConvEncoder {
   }
 
  private:
+  // The MLP's keypoint inputs: (x, y) per last-map channel and view.
+  int keypoint_width() const { return config_.keypoints ? 2 * config_.channels.back() * views() : 0; }
+
   ConvEncoderConfig config_;
   std::vector<nn::Conv2d<T>> convs_;
   nn::SpatialSoftmax<T> keypoints_;  // sized when config keypoints
