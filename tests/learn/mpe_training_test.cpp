@@ -266,6 +266,46 @@ TEST_CASE("stage_rivals: every other candidate of every stage a motion appears i
   CHECK(uniform.step(train.motion, train.arbitrary).mcn != rivals.step(train.motion, train.arbitrary).mcn);
 }
 
+TEST_CASE("stage_neighbours: the motions just before and after one in a stage's order", "[learn][mpe]") {
+  Schema s = *test::synthetic_schema();
+  s.stages = {{"a", 0, {}, {}, {0, 1, 2}}, {"b", 0, {}, {}, {2, 1}}};
+  const auto n = stage_neighbours(s);
+  REQUIRE(n.size() == 4);
+  CHECK(n[0] == std::vector<MotionId>{1});     // not 2: a rival of 0 (stage_rivals), but not next to it
+  CHECK(n[1] == std::vector<MotionId>{0, 2});  // 2 after it in "a" and before it in "b", listed once
+  CHECK(n[2] == std::vector<MotionId>{1});
+  CHECK(n[3].empty());
+  CHECK(stage_rivals(s)[0] == std::vector<MotionId>{1, 2});
+
+  const HashTextEncoder text{.width = 16};
+  const Matrix table = motion_text_table(s, text);
+  Model model = make_model(3, text.dim());
+  CHECK_THROWS_WITH(MpeTrainer(model, table, small_config(0, 1), {}, {{1}, {0}}),
+                    Catch::Contains("neighbours of 2 motions for 4 motions"));
+  CHECK_THROWS_WITH(MpeTrainer(model, table, small_config(0, 1), {}, {{1}, {0}, {2}, {}}),
+                    Catch::Contains("motion 2 has neighbour 2"));
+  // With probability 1 every motion video's negative is its neighbour: the same draws as rivals of one motion
+  // each at rival_negatives 1 (the neighbour draw takes the same two numbers), unlike the default draw.
+  const test::SyntheticVideos train(4, 4, 2);
+  const std::vector<std::vector<MotionId>> one{{3}, {3}, {3}, {0}};
+  auto rival = small_config(7, 1), neighbour = rival, paper = rival;
+  rival.rival_negatives = 1;
+  neighbour.rival_negatives = 0, neighbour.neighbour_negatives = 1;
+  paper.rival_negatives = 0;
+  Model a = make_model(3, text.dim()), b = make_model(3, text.dim()), c = make_model(3, text.dim()),
+        d = make_model(3, text.dim());
+  const auto by_rival = MpeTrainer(a, table, rival, one).step(train.motion, train.arbitrary);
+  const auto by_neighbour = MpeTrainer(b, table, neighbour, {}, one).step(train.motion, train.arbitrary);
+  CHECK(by_neighbour.mcn == by_rival.mcn);
+  CHECK(by_neighbour.total == by_rival.total);
+  // At 0 the neighbours draw nothing: the paper's batch, bit for bit.
+  paper.neighbour_negatives = 0;
+  const auto unused = MpeTrainer(c, table, paper, {}, one).step(train.motion, train.arbitrary);
+  const auto none = MpeTrainer(d, table, paper).step(train.motion, train.arbitrary);
+  CHECK(unused.total == none.total);
+  CHECK(by_neighbour.mcn != none.mcn);
+}
+
 TEST_CASE("the progress contrast adds L_pcn to the paper's batch and changes nothing else", "[learn][mpe]") {
   const test::SyntheticVideos train(4, 4, 2);
   const HashTextEncoder text{.width = 16};

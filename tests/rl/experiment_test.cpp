@@ -218,6 +218,7 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
            {"--mpe-candidates 0", "--mpe-candidates expects a number in [1, 64], got \"0\""},
            {"--shaping-gamma 0.3", "--shaping-gamma expects a number in [0.5, 1], got \"0.3\""},
            {"--progress-contrast -1", "--progress-contrast expects"},
+           {"--neighbour-negatives 1.5", "--neighbour-negatives expects a number in [0, 1], got \"1.5\""},
            {"--per-task 2", "--per-task expects a number in [3, 10000], got \"2\""},
            {"--calibrated-progress 1.5", "--calibrated-progress expects a number in [0, 1], got \"1.5\""},
            {"--handover-starts 2", "--handover-starts expects"},
@@ -297,7 +298,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                           "--lapse-progress", "0.4",
                           "--frame-size", "96", "--views", "2", "--context-lag", "2", "--motion-context-only",
                           "--anchor", "2", "--anchor-elapsed", "--progress-ema", "0.75", "--lambda-m", "12.5",
-                          "--success-bonus", "36"},
+                          "--success-bonus", "36", "--neighbour-negatives", "0.5"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);
   CHECK(o.experiment.ppo.lr == 1e-4);
@@ -312,6 +313,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.experiment.expert_demonstrations == 5);
   CHECK(o.zoo.shaping_gamma == Approx(0.9f));
   CHECK(o.zoo.mpe.train.weights.progress_contrast == 0.25);
+  CHECK(o.zoo.mpe.train.neighbour_negatives == 0.5);
   CHECK(o.zoo.mpe.calibrated_progress == 0.8f);
   CHECK(o.zoo.mpe.lambda_m == 12.5f);
   CHECK(o.experiment.success_bonus == 36);
@@ -338,6 +340,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                                                                          schema->motion_index("reach the blue block")});
   const rl::ExperimentOptions paper = rl::experiment_options(rl::shared_options({}, {}));
   CHECK(paper.zoo.mpe.train.weights.progress_contrast == 0);  // the paper's L_total
+  CHECK(paper.zoo.mpe.train.neighbour_negatives == 0);        // and its draw of l^{≠b}
   CHECK(paper.zoo.mpe.train.weights.anchor == 4);             // but for the progress anchor
   CHECK(paper.zoo.mpe.train.anchor_to_go);                    // to go (victor_training)
   CHECK(paper.zoo.mpe.calibrated_progress == 0);              // and WellPosedProgress{lambda_m}

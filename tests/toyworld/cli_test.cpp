@@ -238,7 +238,8 @@ TEST_CASE("train-reward trains the single-frame heads and the motion head's cont
   const std::string data = tiny_learned().data.string();
   const fs::path single = scratch("learn-single.safetensors");
   REQUIRE(run_toyworld("train-reward --data " + data + " --out " + single.string() +
-              " --steps 3 --state-steps 3 --context-lag 0 --anchor 1 --anchor-to-go --progress-contrast 1") == 0);
+              " --steps 3 --state-steps 3 --context-lag 0 --anchor 1 --anchor-to-go --progress-contrast 1"
+              " --neighbour-negatives 0.5") == 0);
   CHECK(evaluated(single, "")["context_lag"] == 0);
   // The context on the motion head alone: the progress head keeps the single frame; it needs a lag.
   const fs::path motion_only = scratch("learn-motion-only.safetensors");
@@ -253,6 +254,7 @@ TEST_CASE("train-reward trains the single-frame heads and the motion head's cont
   refused(train + " --anchor -1", 2, "--anchor expects");
   refused(train + " --anchor heavy", 2, "got \"heavy\"");
   refused(train + " --progress-contrast -2", 2, "--progress-contrast expects");
+  refused(train + " --neighbour-negatives 2", 2, "--neighbour-negatives expects");
   refused(train + " --anchor-to-go", 2, "it needs --anchor W");  // no anchor by default
   refused(train + " --anchor-elapsed", 2, "--anchor-elapsed sets the progress anchor's target");
   refused(train + " --anchor 1 --anchor-to-go --anchor-elapsed", 2, "are two targets of the progress anchor");

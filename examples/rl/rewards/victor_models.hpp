@@ -144,12 +144,13 @@ inline TaskKnowledge toy_task_knowledge(int task) {
 }
 
 // Trains an MPE on `videos` against `text` (one row per label, l^n last), with the arbitrary videos as
-// negatives and, for motion labels, each motion's stage rivals as its preferred l^{≠b}.
+// negatives and, for motion labels, each motion's stage rivals and neighbours as its preferred l^{≠b}.
 inline TrainedMpe train_mpe(const MpeSettings& s, const Matrix& text, const VideoSet& videos, const VideoSet& arbitrary,
-                            std::vector<std::vector<MotionId>> rivals = {}) {
+                            std::vector<std::vector<MotionId>> rivals = {},
+                            std::vector<std::vector<MotionId>> neighbours = {}) {
   nn::Rng rng(s.train.seed * 7919 + 11);
   VictorMpe model(ConvEncoder<float>(s.encoder, rng), std::size_t(text.cols()), s.heads, rng);
-  MpeTrainer<VictorMpe> trainer(model, text, s.train, std::move(rivals));
+  MpeTrainer<VictorMpe> trainer(model, text, s.train, std::move(rivals), std::move(neighbours));
   trainer.train(videos.videos, arbitrary.videos, nn::ProgressBar(s.train.steps, "mpe", s.progress_bar && ::isatty(STDERR_FILENO)));
   ProgressRange range = measure_progress_range(model, text, std::span<const TrainingVideo>(videos.videos));
   const float lambda_m = s.lambda_m > 0 ? s.lambda_m : choose_lambda_m(range);
@@ -167,7 +168,7 @@ inline TrainedMpe train_victor(MpeSettings s, int candidate, const VideoSet& mot
   const auto schema = schemas::paper_sim();
   const Matrix text = motion_text_table(*schema, s.text);
   s.train.seed = candidate_seed(s, candidate);
-  TrainedMpe mpe = train_mpe(s, text, motions, arbitrary, stage_rivals(*schema));
+  TrainedMpe mpe = train_mpe(s, text, motions, arbitrary, stage_rivals(*schema), stage_neighbours(*schema));
   mpe.concordance = progress_concordance(mpe.model, text, validation.videos).mean;
   return mpe;
 }

@@ -22,7 +22,7 @@ struct ExperimentOptions {
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
 // options joined with these (shared_options), so that none can be missing from one command's list. The number of
 // task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
-inline constexpr std::array<std::string_view, 33> shared_option_names = {
+inline constexpr std::array<std::string_view, 34> shared_option_names = {
     "--steps-scale",       "--threads",           "--envs",               "--eval-episodes", "--escape-episodes",
     "--expert-demonstrations",
     "--ppo-lr",            "--ppo-entropy",       "--ppo-entropy-final",  "--ppo-epochs",    "--ppo-rollout",
@@ -30,7 +30,7 @@ inline constexpr std::array<std::string_view, 33> shared_option_names = {
     "--decoys",            "--reward-steps",
     "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
     "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--views", "--context-lag",
-    "--anchor", "--progress-ema", "--lambda-m", "--success-bonus", "--seed"};
+    "--anchor", "--progress-ema", "--lambda-m", "--success-bonus", "--neighbour-negatives", "--seed"};
 inline constexpr std::array<std::string_view, 8> shared_switch_names = {
     "--mpe-ensemble", "--in-order-motions", "--motion-context-only", "--anchor-to-go", "--anchor-elapsed",
     "--held-progress", "--skip-start-frame", "--keypoints"};
@@ -40,7 +40,7 @@ inline constexpr std::string_view shared_options_usage =
     "[--ppo-entropy X [--ppo-entropy-final X]] [--ppo-epochs N] [--ppo-rollout N] [--ppo-minibatch N] "
     "[--ppo-obs-norm 0|1] [--ppo-gae-lambda X] [--success-bonus B] "
     "[--per-motion N] [--handover-starts Q] [--skip-start-frame] [--decoys N] [--reward-steps N] "
-    "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] "
+    "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] [--neighbour-negatives Q] "
     "[--anchor W [--anchor-to-go | --anchor-elapsed]] "
     "[--lambda-m L] [--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] "
     "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--frame-size N] [--views 1|2] [--keypoints] "
@@ -83,6 +83,8 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   o.zoo.shaping_gamma = float(a.number("--shaping-gamma", double(o.zoo.shaping_gamma), 0.5, 1.0));
   auto& weights = o.zoo.mpe.train.weights;
   weights.progress_contrast = a.number("--progress-contrast", weights.progress_contrast, 0.0, 1000.0);
+  o.zoo.mpe.train.neighbour_negatives =
+      a.number("--neighbour-negatives", o.zoo.mpe.train.neighbour_negatives, 0.0, 1.0);
   toyworld::cli::anchor_options(a, o.zoo.mpe.train);  // default: L_anchor to go at weight 4 (victor_training)
   auto& mpe = o.zoo.mpe;
   mpe.lambda_m = float(a.number("--lambda-m", double(mpe.lambda_m), 0.0, 1000.0));

@@ -22,7 +22,7 @@ std::string encoder_reading(const ConvEncoderConfig& e) {
 
 int run(const std::vector<std::string>& argv) {
   const cli::Args args(argv, {"--data", "--out", "--steps", "--state-steps", "--seed", "--resume", "--lr", "--context-lag",
-                        "--anchor", "--progress-contrast"},
+                        "--anchor", "--progress-contrast", "--neighbour-negatives"},
                        {"--no-tcn", "--no-mcn", "--no-lfcn", "--anchor-to-go", "--anchor-elapsed",
                         "--motion-context-only", "--keypoints"});
   const std::filesystem::path data_dir = args.required("--data"), out = args.required("--out");
@@ -38,6 +38,7 @@ int run(const std::vector<std::string>& argv) {
   cli::anchor_options(args, s.mpe);
   s.mpe.weights.progress_contrast =
       args.number<double>("--progress-contrast", s.mpe.weights.progress_contrast, 0, 1000);
+  s.mpe.neighbour_negatives = args.number<double>("--neighbour-negatives", s.mpe.neighbour_negatives, 0, 1);
 
   const auto schema = schemas::paper_sim();
   const SchemaMap map(*schema);
@@ -74,7 +75,7 @@ int run(const std::vector<std::string>& argv) {
   const auto start = std::chrono::steady_clock::now();
 
   const Matrix text = motion_text_table(*schema, model.text);
-  MpeTrainer<LearnedMpe> trainer(model.mpe, text, s.mpe, stage_rivals(*schema));
+  MpeTrainer<LearnedMpe> trainer(model.mpe, text, s.mpe, stage_rivals(*schema), stage_neighbours(*schema));
   if (resume) {
     trainer.load_state(safetensors::open(*resume), "mpe.");
     std::fprintf(stderr, "resuming from step %ld of %ld\n", trainer.step_count(), s.mpe.steps);
@@ -109,6 +110,6 @@ VICTOR_TOYWORLD_COMMAND(train_reward, {"train-reward", "train the MPE and the ob
                                        "--data DIR --out MODEL.safetensors [--steps N] [--state-steps N] [--seed S] "
                                        "[--lr LR] [--context-lag K [--motion-context-only]] "
                                        "[--anchor W [--anchor-to-go | --anchor-elapsed]] [--progress-contrast W] "
-                                       "[--keypoints] [--resume MODEL.safetensors] "
+                                       "[--neighbour-negatives Q] [--keypoints] [--resume MODEL.safetensors] "
                                        "[--no-tcn] [--no-mcn] [--no-lfcn]",
                                        victor::toyworld::run});

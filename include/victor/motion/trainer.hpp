@@ -38,6 +38,10 @@ struct MpeTrainConfig {
   // the motion's rivals (the other candidates of the stages it appears in, which it competes with at
   // inference), otherwise uniformly. Needs MpeTrainer's `rivals`; without them every draw is uniform.
   double rival_negatives = 0.5;
+  // Beyond the paper: with this probability l^{≠b} is instead one of the motions next to b in a stage's order
+  // (MpeTrainer's `neighbours`), whose frames meet b's at a shared boundary: a reach's last frames and the lift's
+  // first. 0 keeps the draw above.
+  double neighbour_negatives = 0;
   // L_anchor's target (MpeLossWeights::anchor): false, the fraction of the video elapsed, t/(n-1); true, how
   // little of the motion remains, 1 - (n-1-t)/H_b, with H_b + 1 the length of motion b's longest training video.
   // A video that starts near its goal then reads near 1 from its first frame, as its frames would in a longer video.
@@ -55,6 +59,22 @@ inline std::vector<std::vector<MotionId>> stage_rivals(const Schema& schema) {
       for (MotionId b : st.motions)
         if (a != b && std::find(out[std::size_t(a)].begin(), out[std::size_t(a)].end(), b) == out[std::size_t(a)].end())
           out[std::size_t(a)].push_back(b);
+  return out;
+}
+
+// Per schema motion, the motions just before and after it in some stage's order (§4.1): those whose videos
+// start where its own end, or end where its own start, for MpeTrainConfig::neighbour_negatives.
+inline std::vector<std::vector<MotionId>> stage_neighbours(const Schema& schema) {
+  std::vector<std::vector<MotionId>> out(schema.motions.size());
+  auto add = [&](MotionId a, MotionId b) {
+    auto& near = out[std::size_t(a)];
+    if (a != b && std::find(near.begin(), near.end(), b) == near.end()) near.push_back(b);
+  };
+  for (const auto& st : schema.stages)
+    for (std::size_t i = 0; i + 1 < st.motions.size(); ++i) {
+      add(st.motions[i], st.motions[i + 1]);
+      add(st.motions[i + 1], st.motions[i]);
+    }
   return out;
 }
 
@@ -78,22 +98,17 @@ class MpeTrainer {
 
   // text: motion_text_table(...) (one row per schema motion, l^n last).
   // rivals: per motion, the motions its negatives favour (stage_rivals(schema)); may be empty.
+  // neighbours: per motion, those of config.neighbour_negatives (stage_neighbours(schema)); may be empty.
   MpeTrainer(Model& model, const Matrix& text, MpeTrainConfig config, std::vector<std::vector<MotionId>> rivals = {},
-             S sim = {})
+             std::vector<std::vector<MotionId>> neighbours = {}, S sim = {})
       : model_(&model), text_(text.template cast<T>()), config_(std::move(config)), sim_(std::move(sim)),
-        rivals_(std::move(rivals)) {
+        rivals_(std::move(rivals)), neighbours_(std::move(neighbours)) {
     if (text_.rows() < 3) throw shape_error("MpeTrainer: the text table needs at least two motions and l^n");
     if (std::size_t(text_.cols()) != model.text_dim())
       throw shape_error("MpeTrainer: text embeddings have width " + std::to_string(text_.cols()) + ", the heads " +
                         std::to_string(model.text_dim()));
-    if (!rivals_.empty() && rivals_.size() + 1 != std::size_t(text_.rows()))
-      throw shape_error("MpeTrainer: rivals of " + std::to_string(rivals_.size()) + " motions for " +
-                        std::to_string(text_.rows() - 1) + " motions");
-    for (std::size_t a = 0; a < rivals_.size(); ++a)
-      for (MotionId b : rivals_[a])
-        if (b < 0 || b + 1 >= text_.rows() || std::size_t(b) == a)
-          throw shape_error("MpeTrainer: motion " + std::to_string(a) + " has rival " + std::to_string(b) +
-                            ", expected another motion of the text table");
+    check_motion_lists(rivals_, "rival");
+    check_motion_lists(neighbours_, "neighbour");
     model.collect(params_);
     opt_ = config_.adam.make_state(params_);
   }
@@ -136,6 +151,11 @@ class MpeTrainer {
       if (is_motion && !rivals_.empty() && !rivals_[std::size_t(v.motion)].empty() &&
           rng.uniform() < config_.rival_negatives) {
         const auto& near = rivals_[std::size_t(v.motion)];
+        negative = near[rng.index(near.size())];
+      }
+      if (is_motion && config_.neighbour_negatives > 0 && !neighbours_.empty() &&
+          !neighbours_[std::size_t(v.motion)].empty() && rng.uniform() < config_.neighbour_negatives) {
+        const auto& near = neighbours_[std::size_t(v.motion)];
         negative = near[rng.index(near.size())];
       }
       if (!is_motion && v.mimics != arbitrary_motion) {  // drawn above all the same, so the stream stays the paper's
@@ -191,11 +211,24 @@ class MpeTrainer {
   }
 
  private:
+  // A list per motion of other motions of the text table (rivals or neighbours), or none.
+  void check_motion_lists(const std::vector<std::vector<MotionId>>& lists, const std::string& what) const {
+    if (!lists.empty() && lists.size() + 1 != std::size_t(text_.rows()))
+      throw shape_error("MpeTrainer: " + what + "s of " + std::to_string(lists.size()) + " motions for " +
+                        std::to_string(text_.rows() - 1) + " motions");
+    for (std::size_t a = 0; a < lists.size(); ++a)
+      for (MotionId b : lists[a])
+        if (b < 0 || b + 1 >= text_.rows() || std::size_t(b) == a)
+          throw shape_error("MpeTrainer: motion " + std::to_string(a) + " has " + what + " " + std::to_string(b) +
+                            ", expected another motion of the text table");
+  }
+
   Model* model_;
   nn::Mat<T> text_;
   MpeTrainConfig config_;
   S sim_;
-  std::vector<std::vector<MotionId>> rivals_;  // per motion: the motions its negatives favour
+  std::vector<std::vector<MotionId>> rivals_;      // per motion: the motions its negatives favour
+  std::vector<std::vector<MotionId>> neighbours_;  // per motion: its stage neighbours (neighbour_negatives)
   nn::Parameters<T> params_;
   nn::AdamState<T> opt_;
   // Batch scratch, reused every step.
