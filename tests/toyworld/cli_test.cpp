@@ -165,20 +165,24 @@ nlohmann::json evaluated(const fs::path& model, const std::string& options) {
   return nlohmann::json::parse(r.out);
 }
 
-// The tiny model with a progress range planted where every motion closes from distance 20 to 5: three training
-// steps leave its own range ill-posed (each motion ends about where it starts).
-fs::path ranged_model() {
-  const fs::path ranged = scratch("learn-ranged.safetensors");
+// The tiny model, as `name`, with a progress range planted where every motion closes from distance `start` to
+// `end`.
+fs::path planted_model(const std::string& name, double start, double end) {
+  const fs::path ranged = scratch(name);
   if (fs::exists(ranged)) return ranged;
   fs::copy_file(tiny_learned().model, ranged);
   const auto stored = victor::safetensors::open(ranged).metadata().at("progress_range");
   const std::size_t motions = nlohmann::json::parse(stored)["start"].size();
-  const nlohmann::json planted = {{"start", std::vector<double>(motions, 20.0)},
-                                  {"end", std::vector<double>(motions, 5.0)},
+  const nlohmann::json planted = {{"start", std::vector<double>(motions, start)},
+                                  {"end", std::vector<double>(motions, end)},
                                   {"videos", std::vector<int>(motions, 9)}};
   victor::test::set_metadata(ranged, "progress_range", planted.dump());
   return ranged;
 }
+
+// The tiny model with every motion closing from distance 20 to 5: three training steps leave its own range
+// ill-posed (each motion ends about where it starts).
+fs::path ranged_model() { return planted_model("learn-ranged.safetensors", 20, 5); }
 }  // namespace
 
 // train-reward writes a model eval-reward reads, and eval-reward prints every documented metric in its range.
@@ -230,6 +234,42 @@ TEST_CASE("eval-reward reads progress on each motion's range with --calibrated-p
   CHECK(c["potential_spearman_per_task"] != j["potential_spearman_per_task"]);
   refused(eval + ranged_model().string() + " --calibrated-progress 1.5", 2, "--calibrated-progress expects");
   refused(eval + ranged_model().string() + " --calibrated-progress -0.2", 2, "--calibrated-progress expects");
+}
+
+// How far each motion is read along its range in the task videos: the nearest distance d of a segment is read
+// as (start - d) / (start - end), so two planted ranges give readings related by that map, and the reading is the
+// model's, whatever the selection rule; the advance bar's share of segments falls as the bar rises.
+TEST_CASE("eval-reward reports how far each motion is read along its range in the task videos", "[toyworld][cli]") {
+  const auto near = evaluated(ranged_model(), "")["progress_reached_in_tasks"];
+  const auto wide = evaluated(planted_model("learn-ranged-wide.safetensors", 30, 10), "")["progress_reached_in_tasks"];
+  REQUIRE(near.is_object());
+  REQUIRE(near.size() > 3);
+  REQUIRE(near.size() == wide.size());
+  const auto rewidened = [](double r) { return (30 - (20 - 15 * r)) / 20; };  // d = 20 - 15 r, read on 30 to 10
+  for (const auto& [motion, m] : near.items()) {
+    INFO(motion);
+    REQUIRE(wide.contains(motion));
+    CHECK(int(m["segments"]) > 0);
+    CHECK(double(m["min"]) <= double(m["median"]));
+    CHECK(double(wide[motion]["median"]) == Approx(rewidened(double(m["median"]))));
+    CHECK(double(wide[motion]["min"]) == Approx(rewidened(double(m["min"]))));
+    for (const auto& [task, r] : m["per_task"].items())
+      CHECK(double(wide[motion]["per_task"][task]) == Approx(rewidened(double(r))));
+    CHECK_FALSE(m.contains("advance_bar_met"));
+  }
+  const std::string barred = " --in-order-motions --advance-progress ";
+  const auto low = evaluated(ranged_model(), barred + "0.2")["progress_reached_in_tasks"];
+  const auto high = evaluated(ranged_model(), barred + "0.9")["progress_reached_in_tasks"];
+  for (const auto& [motion, m] : near.items()) {
+    INFO(motion);
+    CHECK(low[motion]["median"] == m["median"]);  // in order or not, the same embeddings
+    const double met = double(low[motion]["advance_bar_met"]), met_high = double(high[motion]["advance_bar_met"]);
+    CHECK(met <= 1.0);
+    CHECK(met_high >= 0.0);
+    CHECK(met >= met_high);
+    if (double(m["min"]) >= 0.2) CHECK(met == 1.0);          // every segment meets a bar at or below the least
+    if (double(m["median"]) < 0.9) CHECK(met_high <= 0.5);  // the lower half of the segments stops short of it
+  }
 }
 
 // The paper's single-frame heads train and evaluate too, here with the to-go progress anchor and the progress

@@ -1,13 +1,17 @@
 // victor-toyworld eval-reward: measures a trained reward model on the validation split (or the train split) and
 // prints one JSON object: motion accuracy among each stage's candidates (as deployed, and the paper's per-frame
 // argmax), object-state accuracy, the Spearman correlation of phi with time on successful task videos, and how
-// often misordered videos advanced the stage. --calibrated-progress E reads progress as experiment's option of
-// that name does (CalibratedProgress on the checkpoint's progress range), so phi's correlation can be compared.
+// often misordered videos advanced the stage; and how far along its training range each motion is read in the
+// task videos. --calibrated-progress E reads progress as experiment's option of that name does
+// (CalibratedProgress on the checkpoint's progress range), so phi's correlation can be compared.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -80,6 +84,74 @@ std::vector<StepInfo> score_episode(const Model& model, const TaskKnowledge& k, 
   auto episode = model.begin(k);
   std::vector<StepInfo> out;
   for (const auto& o : ep.obs) out.push_back(model.step(episode, o));
+  return out;
+}
+
+// How far along its training videos' range each motion is read in the task videos: per segment (a run of frames
+// labelled with one motion), the nearest its progress embedding comes to the motion's text, as the fraction
+// (start_b - d) / (start_b - end_b) of the stored ProgressRange, the fraction FilteredSelection's advance bar
+// compares (advance_bars); 1 is as near as the motion's training videos end on average. Per motion: the median
+// and least over segments, the median per task, and with `advance` > 0 the share of segments reaching it. So a
+// bar no task video meets shows here, before any policy is trained on it. A motion whose range is ill-posed
+// (no videos, or not closing) is null; the whole metric is null for a checkpoint without a range.
+template <class Evaluator>
+nlohmann::json progress_reached(const Evaluator& evaluator, const std::optional<ProgressRange>& range,
+                                const std::shared_ptr<const Schema>& schema, const DatasetReader& val,
+                                float advance) {
+  if (!range) return nullptr;
+  const SchemaMap map(*schema);
+  std::vector<std::vector<double>> reached(schema->motions.size());
+  std::vector<std::map<int, std::vector<double>>> reached_in(schema->motions.size());
+  for (std::size_t e : val.episodes_of(EpisodeKind::task)) {
+    const EpisodeObservations ep(val, e, map);
+    const int task = val.episode(e).task;
+    const TaskKnowledge k = decompose(schema, task_names[std::size_t(task)], ep.video.states.front());
+    const auto cache = evaluator.prepare(k);
+    auto ws = evaluator.make_workspace(cache, 1);
+    double nearest = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < ep.obs.size(); ++i) {
+      const int label = val.label(e, i).motion;
+      const MotionId truth = label < 0 ? -1 : map.motion(Motion(label));
+      // The first stage of the task whose candidates hold the labelled motion, and the motion's row there.
+      StageIndex stage = 0;
+      Eigen::Index row = -1;
+      for (std::size_t s = 0; s < k.stages.size() && row < 0; ++s) {
+        const auto& c = k.stages[s].motions;
+        if (const auto it = std::find(c.begin(), c.end(), truth); it != c.end())
+          stage = StageIndex(s), row = Eigen::Index(it - c.begin());
+      }
+      MotionEstimate est;  // every frame goes through, so a motion context sees the frames before it
+      evaluator.evaluate(cache, std::span(&ep.obs[i], 1), std::span(&stage, 1), std::span(&est, 1), ws);
+      if (row >= 0) {
+        const auto& text = cache.stage_motions[std::size_t(stage)].row(row);
+        nearest = std::min(nearest, -double(NegativeL2{}(ws.p.row(0), text)));
+      }
+      const bool ends = i + 1 == ep.obs.size() || val.label(e, i + 1).motion != label;
+      if (!ends || row < 0) continue;
+      const std::size_t b = std::size_t(truth);
+      const double span = range->start[b] - range->end[b];
+      if (range->videos[b] > 0 && std::isfinite(span) && span > 0) {
+        reached[b].push_back((range->start[b] - nearest) / span);
+        reached_in[b][task].push_back(reached[b].back());
+      }
+      nearest = std::numeric_limits<double>::infinity();
+    }
+  }
+  nlohmann::json out = nlohmann::json::object();
+  for (std::size_t b = 0; b < reached.size(); ++b) {
+    if (reached[b].empty()) continue;
+    nlohmann::json per_task = nlohmann::json::object();
+    for (const auto& [task, r] : reached_in[b]) per_task[std::string(task_names[std::size_t(task)])] = median(r);
+    nlohmann::json m = {{"segments", reached[b].size()},
+                        {"median", median(reached[b])},
+                        {"min", *std::min_element(reached[b].begin(), reached[b].end())},
+                        {"per_task", per_task}};
+    if (advance > 0)
+      m["advance_bar_met"] = double(std::count_if(reached[b].begin(), reached[b].end(),
+                                                  [&](double r) { return r >= double(advance); })) /
+                             double(reached[b].size());
+    out[schema->motions[b]] = m;
+  }
   return out;
 }
 
@@ -254,7 +326,9 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
       {"lapse_progress", learned.lapse_progress},
       {"lambda_c", learned.lambda_c},
       {"lambda_m", learned.lambda_m},
-      {"progress_range", range}};
+      {"progress_range", range},
+      {"progress_reached_in_tasks",
+       progress_reached(evaluator, learned.progress_range, schema, val, learned.advance_progress)}};
 }
 
 int run(const std::vector<std::string>& argv) {
