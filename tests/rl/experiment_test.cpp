@@ -219,6 +219,8 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
            {"--shaping-gamma 0.3", "--shaping-gamma expects a number in [0.5, 1], got \"0.3\""},
            {"--progress-contrast -1", "--progress-contrast expects"},
            {"--neighbour-negatives 1.5", "--neighbour-negatives expects a number in [0, 1], got \"1.5\""},
+           {"--held-out-range", "--held-out-range needs --advance-progress P or --calibrated-progress E"},
+           {"--in-order-motions --held-out-range", "--held-out-range needs"},
            {"--per-task 2", "--per-task expects a number in [3, 10000], got \"2\""},
            {"--calibrated-progress 1.5", "--calibrated-progress expects a number in [0, 1], got \"1.5\""},
            {"--handover-starts 2", "--handover-starts expects"},
@@ -298,7 +300,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
                           "--lapse-progress", "0.4",
                           "--frame-size", "96", "--views", "2", "--context-lag", "2", "--motion-context-only",
                           "--anchor", "2", "--anchor-elapsed", "--progress-ema", "0.75", "--lambda-m", "12.5",
-                          "--success-bonus", "36", "--neighbour-negatives", "0.5"},
+                          "--success-bonus", "36", "--neighbour-negatives", "0.5", "--held-out-range"},
                          {"--out"}));
   CHECK(o.experiment.envs == 3);
   CHECK(o.experiment.ppo.lr == 1e-4);
@@ -324,6 +326,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.mpe.selection.in_order);
   CHECK(o.zoo.mpe.advance_progress == 0.75f);
   CHECK(o.zoo.mpe.lapse_progress == 0.4f);
+  CHECK(o.zoo.mpe.held_out_range);
   CHECK(o.zoo.frame == 96);  // the videos' and the environments' frames alike
   CHECK(o.zoo.views == 2);
   CHECK(o.zoo.mpe.heads.context_lag == 2);
@@ -345,6 +348,7 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(paper.zoo.mpe.train.anchor_to_go);                    // to go (victor_training)
   CHECK(paper.zoo.mpe.calibrated_progress == 0);              // and WellPosedProgress{lambda_m}
   CHECK(paper.zoo.mpe.lambda_m == 0);                         // at the lambda_m of the measured range
+  CHECK(!paper.zoo.mpe.held_out_range);                       // measured on the training videos
   CHECK(paper.experiment.success_bonus == 1);                 // the sparse success reward of 1
   CHECK(paper.experiment.ppo.gae_lambda == 0.95);             // PPO's GAE as SB3's
   CHECK(!paper.experiment.ppo.normalise_observations);        // on raw observations
@@ -651,6 +655,29 @@ TEST_CASE("train_mpe chooses lambda_m from the progress range unless it is given
   REQUIRE(a.size() == b.size());
   for (std::size_t t = 0; t < a.size(); ++t) CHECK(b[t] >= a[t] - 1e-4);  // 1 - d / lambda_m, never less
   CHECK(a != b);
+}
+
+// MpeSettings::held_out_range: the range the bars and CalibratedProgress read is measured on the held-out motion
+// videos, the same MPE and lambda_m (chosen from the training range) either way.
+TEST_CASE("train_victor measures the progress range on the held-out videos when asked", "[experiment]") {
+  rl::ZooSettings s = tiny_zoo();
+  const auto schema = victor::schemas::paper_sim();
+  const rl::VideoSet motions = rl::motion_videos(*schema, s.per_motion, {s.frame}, 1);
+  const rl::VideoSet held_out = rl::motion_videos(*schema, 3, {s.frame}, 3);
+  const rl::VideoSet arbitrary = rl::arbitrary_videos(*schema, s.arbitrary, s.arbitrary_length, {s.frame}, 2);
+  const victor::Matrix text = victor::motion_text_table(*schema, s.mpe.text);
+  const rl::TrainedMpe trained = rl::train_victor(s.mpe, 0, motions, arbitrary, held_out);
+  CHECK(trained.range.videos == std::vector<int>(schema->motions.size(), s.per_motion));
+  s.mpe.held_out_range = true;
+  const rl::TrainedMpe measured = rl::train_victor(s.mpe, 0, motions, arbitrary, held_out);
+  CHECK(measured.range.videos == std::vector<int>(schema->motions.size(), 3));
+  const victor::ProgressRange expected =
+      victor::measure_progress_range(measured.model, text, std::span<const victor::TrainingVideo>(held_out.videos));
+  CHECK(measured.range.start == expected.start);
+  CHECK(measured.range.end == expected.end);
+  CHECK(measured.range.start != trained.range.start);
+  CHECK(measured.lambda_m == trained.lambda_m);
+  CHECK(measured.concordance == trained.concordance);  // the same MPE
 }
 
 // MpeSettings::calibrated_progress: the same MPE, with each motion's progress read on its own training range

@@ -236,6 +236,29 @@ TEST_CASE("eval-reward reads progress on each motion's range with --calibrated-p
   refused(eval + ranged_model().string() + " --calibrated-progress -0.2", 2, "--calibrated-progress expects");
 }
 
+// --held-out-range: the same training (same seed and steps) stores the range of the validation split's motion
+// videos instead of the train split's, and the lambda_m of the training range.
+TEST_CASE("train-reward measures the stored progress range on the validation split with --held-out-range",
+          "[toyworld][cli]") {
+  const fs::path held = scratch("learn-held-out.safetensors");
+  REQUIRE(run_toyworld("train-reward --data " + tiny_learned().data.string() + " --out " + held.string() +
+                       " --steps 3 --state-steps 3 --held-out-range") == 0);
+  const auto trained = victor::safetensors::open(tiny_learned().model).metadata();
+  const auto measured = victor::safetensors::open(held).metadata();
+  CHECK(measured.at("lambda_m") == trained.at("lambda_m"));
+  const auto videos = [](const std::string& range) {
+    const auto parsed = nlohmann::json::parse(range);
+    int n = 0;
+    for (const auto& v : parsed["videos"]) n += int(v);
+    return n;
+  };
+  // 10 episodes per motion, of which episode i % 10 == 9 is validation: about a tenth of the videos.
+  const int train_videos = videos(trained.at("progress_range")), held_videos = videos(measured.at("progress_range"));
+  CHECK(held_videos > 0);
+  CHECK(held_videos * 5 < train_videos);
+  CHECK(evaluated(held, "")["progress_range"].is_object());  // eval-reward reads it, unmeasured motions as null
+}
+
 // How far each motion is read along its range in the task videos: the nearest distance d of a segment is read
 // as (start - d) / (start - end), so two planted ranges give readings related by that map, and the reading is the
 // model's, whatever the selection rule; the advance bar's share of segments falls as the bar rises.

@@ -119,6 +119,13 @@ struct MpeSettings {
   // Off: at 0.5 with the bar at 0.8, video set 4 (3 PPO seeds) summed 2.63 against the sticky bar's 2.21 and the
   // argmax's 2.90, the oracle's end potential 6.39 against 5.64 and 6.07: within noise (issue 5's notes).
   float lapse_progress = 0;
+  // The range the advance bars and CalibratedProgress read: false, measured on the MPE's training videos; true, on
+  // its held-out motion videos (those of the concordance score). The MPE fits its training videos closer than new
+  // ones: train-reward's two-view MPE (10000 steps on make-dataset --views 2) read its validation videos of "reach
+  // the blue block" and "lift the grasped blue block" at their last frame only 0.81 and 0.82 of the way along the
+  // training range (medians of 15), so a bar at 0.8 of that range is missed by about half of the new videos
+  // (issue 5's notes). lambda_m is chosen from the training range either way.
+  bool held_out_range = false;
   // How `victor` and its ablations read progress across an environment's frames in one motion* (progress_memory.hpp):
   // each frame on its own by default, as the paper does. Off: the 11-task success sum (3 PPO seeds, video set 0)
   // fell from 4.41 to 2.52 held (--held-progress) and to 3.43 with the moving average at 0.5 (--progress-ema 0.5).
@@ -128,7 +135,8 @@ struct MpeSettings {
   bool progress_bar = true;  // on stderr, when it is a terminal
 };
 
-// A trained MPE, its progress range on its training videos and the lambda_m chosen from it.
+// A trained MPE, its progress range (on its training videos, or the held-out ones with
+// MpeSettings::held_out_range) and the lambda_m chosen from the training range.
 struct TrainedMpe {
   VictorMpe model;
   ProgressRange range;
@@ -170,6 +178,8 @@ inline TrainedMpe train_victor(MpeSettings s, int candidate, const VideoSet& mot
   s.train.seed = candidate_seed(s, candidate);
   TrainedMpe mpe = train_mpe(s, text, motions, arbitrary, stage_rivals(*schema), stage_neighbours(*schema));
   mpe.concordance = progress_concordance(mpe.model, text, validation.videos).mean;
+  if (s.held_out_range)
+    mpe.range = measure_progress_range(mpe.model, text, std::span<const TrainingVideo>(validation.videos));
   return mpe;
 }
 

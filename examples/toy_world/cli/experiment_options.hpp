@@ -31,9 +31,9 @@ inline constexpr std::array<std::string_view, 34> shared_option_names = {
     "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
     "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--views", "--context-lag",
     "--anchor", "--progress-ema", "--lambda-m", "--success-bonus", "--neighbour-negatives", "--seed"};
-inline constexpr std::array<std::string_view, 8> shared_switch_names = {
+inline constexpr std::array<std::string_view, 9> shared_switch_names = {
     "--mpe-ensemble", "--in-order-motions", "--motion-context-only", "--anchor-to-go", "--anchor-elapsed",
-    "--held-progress", "--skip-start-frame", "--keypoints"};
+    "--held-progress", "--skip-start-frame", "--keypoints", "--held-out-range"};
 inline constexpr std::string_view shared_options_usage =
     "[--steps-scale X] [--threads N] [--envs N] [--eval-episodes N] [--escape-episodes N] "
     "[--expert-demonstrations N] [--ppo-lr X] "
@@ -43,7 +43,8 @@ inline constexpr std::string_view shared_options_usage =
     "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] [--neighbour-negatives Q] "
     "[--anchor W [--anchor-to-go | --anchor-elapsed]] "
     "[--lambda-m L] [--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] "
-    "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--frame-size N] [--views 1|2] [--keypoints] "
+    "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--held-out-range] "
+    "[--frame-size N] [--views 1|2] [--keypoints] "
     "[--context-lag K [--motion-context-only]] [--progress-ema A | --held-progress] [--seed S]";
 
 // Parses a command line of the command's `own` options and the shared ones.
@@ -100,6 +101,10 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   mpe.selection.in_order = a.flag("--in-order-motions");
   mpe.advance_progress = toyworld::cli::advance_progress_option(a, mpe.selection.in_order);
   mpe.lapse_progress = toyworld::cli::lapse_progress_option(a, mpe.advance_progress);
+  mpe.held_out_range = a.flag("--held-out-range");
+  if (mpe.held_out_range && mpe.advance_progress == 0 && mpe.calibrated_progress == 0)
+    throw toyworld::cli::usage_error("--held-out-range needs --advance-progress P or --calibrated-progress E, "
+                                     "which read the range");
   mpe.progress_memory.ema = float(a.number("--progress-ema", 0.0, 0.0, 0.99));
   mpe.progress_memory.held = a.flag("--held-progress");
   if (mpe.progress_memory.held && mpe.progress_memory.ema != 0)

@@ -2,6 +2,7 @@
 // (§4.2) on the dataset's motion-level and arbitrary-movement training videos, and saves both in one file.
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -24,7 +25,7 @@ int run(const std::vector<std::string>& argv) {
   const cli::Args args(argv, {"--data", "--out", "--steps", "--state-steps", "--seed", "--resume", "--lr", "--context-lag",
                         "--anchor", "--progress-contrast", "--neighbour-negatives"},
                        {"--no-tcn", "--no-mcn", "--no-lfcn", "--anchor-to-go", "--anchor-elapsed",
-                        "--motion-context-only", "--keypoints"});
+                        "--motion-context-only", "--keypoints", "--held-out-range"});
   const std::filesystem::path data_dir = args.required("--data"), out = args.required("--out");
   LearnedRewardSettings s;
   s.mpe.steps = args.number<long>("--steps", s.mpe.steps, 1, 10'000'000);
@@ -72,6 +73,17 @@ int run(const std::vector<std::string>& argv) {
   const auto motion = episode_videos(train, EpisodeKind::motion, map);
   const auto arbitrary = episode_videos(train, EpisodeKind::arbitrary, map);
   if (motion.empty()) throw format_error("dataset '" + data_dir.string() + "': no motion videos in the train split");
+  // --held-out-range: the stored range (which eval-reward's bars and --calibrated-progress read) is measured on
+  // the validation split's motion videos, which the MPE fits less closely than its own (MpeSettings::held_out_range).
+  const bool held_out_range = args.flag("--held-out-range");
+  std::optional<DatasetReader> validation;  // the held-out videos' frames are views into its mapping
+  std::vector<TrainingVideo> held_out;
+  if (held_out_range) {
+    held_out = episode_videos(validation.emplace(data_dir, Split::validation), EpisodeKind::motion, map);
+    if (held_out.empty())
+      throw format_error("dataset '" + data_dir.string() +
+                         "': --held-out-range needs motion videos in the validation split, found none");
+  }
   const auto start = std::chrono::steady_clock::now();
 
   const Matrix text = motion_text_table(*schema, model.text);
@@ -82,7 +94,9 @@ int run(const std::vector<std::string>& argv) {
   }
   trainer.train(motion, arbitrary, nn::ProgressBar(s.mpe.steps, "mpe"));
   model.progress_range = measure_progress_range(model.mpe, text, std::span<const TrainingVideo>(motion));
-  model.lambda_m = choose_lambda_m(*model.progress_range);
+  model.lambda_m = choose_lambda_m(*model.progress_range);  // from the training range either way
+  if (held_out_range)
+    model.progress_range = measure_progress_range(model.mpe, text, std::span<const TrainingVideo>(held_out));
   const double mpe_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   std::vector<TrainingVideo> all = motion;
@@ -110,6 +124,7 @@ VICTOR_TOYWORLD_COMMAND(train_reward, {"train-reward", "train the MPE and the ob
                                        "--data DIR --out MODEL.safetensors [--steps N] [--state-steps N] [--seed S] "
                                        "[--lr LR] [--context-lag K [--motion-context-only]] "
                                        "[--anchor W [--anchor-to-go | --anchor-elapsed]] [--progress-contrast W] "
-                                       "[--neighbour-negatives Q] [--keypoints] [--resume MODEL.safetensors] "
+                                       "[--neighbour-negatives Q] [--keypoints] [--held-out-range] "
+                                       "[--resume MODEL.safetensors] "
                                        "[--no-tcn] [--no-mcn] [--no-lfcn]",
                                        victor::toyworld::run});
