@@ -124,7 +124,9 @@ struct MpeSettings {
   // ones: train-reward's two-view MPE (10000 steps on make-dataset --views 2) read its validation videos of "reach
   // the blue block" and "lift the grasped blue block" at their last frame only 0.81 and 0.82 of the way along the
   // training range (medians of 15), so a bar at 0.8 of that range is missed by about half of the new videos
-  // (issue 5's notes). lambda_m is chosen from the training range either way.
+  // (issue 5's notes). lambda_m is chosen from the training range either way. Off: with the bar at 0.8 on video
+  // set 0 (two views, 3 PPO seeds, five one-stage tasks) it summed 3.30 against 3.50, "pick the blue block" .33
+  // against .55 and the move 0 in both; the gripper short of the block read the lift again (issue 5's notes).
   bool held_out_range = false;
   // How `victor` and its ablations read progress across an environment's frames in one motion* (progress_memory.hpp):
   // each frame on its own by default, as the paper does. Off: the 11-task success sum (3 PPO seeds, video set 0)

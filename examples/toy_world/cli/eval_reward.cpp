@@ -1,7 +1,7 @@
 // victor-toyworld eval-reward: measures a trained reward model on the validation split (or the train split) and
 // prints one JSON object: motion accuracy among each stage's candidates (as deployed, and the paper's per-frame
 // argmax), object-state accuracy, the Spearman correlation of phi with time on successful task videos, and how
-// often misordered videos advanced the stage; and how far along its training range each motion is read in the
+// often misordered videos advanced the stage; and how far along its stored range each motion is read in the
 // task videos. --calibrated-progress E reads progress as experiment's option of that name does
 // (CalibratedProgress on the checkpoint's progress range), so phi's correlation can be compared.
 #include <algorithm>
@@ -87,13 +87,14 @@ std::vector<StepInfo> score_episode(const Model& model, const TaskKnowledge& k, 
   return out;
 }
 
-// How far along its training videos' range each motion is read in the task videos: per segment (a run of frames
+// How far along its stored progress range each motion is read in the task videos: per segment (a run of frames
 // labelled with one motion), the nearest its progress embedding comes to the motion's text, as the fraction
 // (start_b - d) / (start_b - end_b) of the stored ProgressRange, the fraction FilteredSelection's advance bar
-// compares (advance_bars); 1 is as near as the motion's training videos end on average. Per motion: the median
-// and least over segments, the median per task, and with `advance` > 0 the share of segments reaching it. So a
-// bar no task video meets shows here, before any policy is trained on it. A motion whose range is ill-posed
-// (no videos, or not closing) is null; the whole metric is null for a checkpoint without a range.
+// compares (advance_bars); 1 is as near as the videos the range was measured on end on average (the training
+// videos, or the validation split's with --held-out-range). Per motion: the median and least over segments, the
+// median per task, and with `advance` > 0 the share of segments reaching it. So a bar no task video meets shows
+// here, before any policy is trained on it. A motion whose range is ill-posed (well_posed) is left out; the
+// whole metric is null for a checkpoint without a range.
 template <class Evaluator>
 nlohmann::json progress_reached(const Evaluator& evaluator, const std::optional<ProgressRange>& range,
                                 const std::shared_ptr<const Schema>& schema, const DatasetReader& val,
@@ -129,9 +130,8 @@ nlohmann::json progress_reached(const Evaluator& evaluator, const std::optional<
       const bool ends = i + 1 == ep.obs.size() || val.label(e, i + 1).motion != label;
       if (!ends || row < 0) continue;
       const std::size_t b = std::size_t(truth);
-      const double span = range->start[b] - range->end[b];
-      if (range->videos[b] > 0 && std::isfinite(span) && span > 0) {
-        reached[b].push_back((range->start[b] - nearest) / span);
+      if (well_posed(*range, b)) {
+        reached[b].push_back((range->start[b] - nearest) / (range->start[b] - range->end[b]));
         reached_in[b][task].push_back(reached[b].back());
       }
       nearest = std::numeric_limits<double>::infinity();

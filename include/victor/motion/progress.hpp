@@ -35,6 +35,13 @@ struct ProgressRange {
   std::vector<int> videos;
 };
 
+// Whether motion b's range can be read: measured on videos, its mean start a finite distance above its mean end
+// (a motion the model brings nearer its text).
+inline bool well_posed(const ProgressRange& r, std::size_t b) {
+  return r.videos[b] > 0 && std::isfinite(r.start[b]) && std::isfinite(r.end[b]) && r.start[b] > r.end[b] &&
+         r.end[b] >= 0;
+}
+
 // Throws victor::shape_error, naming `who`, unless the range has one start, end and video count per motion and
 // every motion was measured on videos, its mean start a finite distance above its mean end (a motion the model
 // brings nearer its text). With `names` (the schema's motions, by MotionId), the message names the motion too.
@@ -49,7 +56,7 @@ inline void check_progress_range(const ProgressRange& r, const std::string& who,
   };
   for (std::size_t b = 0; b < r.start.size(); ++b) {
     if (r.videos[b] <= 0) throw shape_error(who + ": " + motion(b) + " has no video its range was measured on");
-    if (!std::isfinite(r.start[b]) || !std::isfinite(r.end[b]) || !(r.start[b] > r.end[b]) || !(r.end[b] >= 0))
+    if (!well_posed(r, b))
       throw shape_error(who + ": " + motion(b) + " starts at distance " + std::to_string(r.start[b]) +
                         " and ends at " + std::to_string(r.end[b]) +
                         ", expected finite distances >= 0 with the start above the end");
