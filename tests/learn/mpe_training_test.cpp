@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "learn_config.hpp"
@@ -230,6 +231,25 @@ TEST_CASE("the trainer rejects bad inputs with clear errors", "[learn][mpe]") {
   const Matrix table = motion_text_table(*schema, text);
   Model model = make_model(3, text.dim());
   CHECK_THROWS_WITH(MpeTrainer(model, Matrix(5, 8), small_config(0, 1)), Catch::Contains("width 8"));
+  // Each setting out of range is refused by name, with what was expected.
+  const auto refused = [&](auto change, const std::string& message) {
+    MpeTrainConfig c = small_config(0, 1);
+    change(c);
+    CHECK_THROWS_WITH(MpeTrainer(model, table, c), Catch::Contains(message));
+  };
+  refused([](MpeTrainConfig& c) { c.steps = -1; }, "steps is -1");
+  refused([](MpeTrainConfig& c) { c.motion_videos = 0; }, "motion_videos (B) is 0");
+  refused([](MpeTrainConfig& c) { c.arbitrary_videos = -2; }, "arbitrary_videos (N) is -2");
+  refused([](MpeTrainConfig& c) { c.rival_negatives = 1.5; }, "rival_negatives is 1.5");
+  refused([](MpeTrainConfig& c) { c.neighbour_negatives = -0.1; }, "neighbour_negatives is -0.1");
+  refused([](MpeTrainConfig& c) { c.neighbour_negatives = std::nan(""); },
+          "neighbour_negatives is nan, expected a value in [0, 1]");
+  refused([](MpeTrainConfig& c) { c.final_lr = 2; }, "final_lr is 2");
+  for (double p : {0.0, 1.0}) {  // the ends of the range are taken
+    MpeTrainConfig c = small_config(0, 1);
+    c.rival_negatives = c.neighbour_negatives = c.final_lr = p;
+    CHECK_NOTHROW(MpeTrainer(model, table, c));
+  }
   MpeTrainer trainer(model, table, small_config(0, 1));
   std::vector<TrainingVideo> none;
   CHECK_THROWS_WITH(trainer.step(none, none), Catch::Contains("no motion videos"));

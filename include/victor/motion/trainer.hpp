@@ -109,6 +109,7 @@ class MpeTrainer {
                         std::to_string(model.text_dim()));
     check_motion_lists(rivals_, "rival");
     check_motion_lists(neighbours_, "neighbour");
+    check_config();
     model.collect(params_);
     opt_ = config_.adam.make_state(params_);
   }
@@ -211,6 +212,22 @@ class MpeTrainer {
   }
 
  private:
+  // Refuses, before a long run starts on it, a config that would sample no motion video, or whose draw
+  // probabilities or final learning-rate fraction lie outside [0, 1].
+  void check_config() const {
+    const auto refuse = [](const std::string& what, const std::string& value, const std::string& expected) {
+      throw shape_error("MpeTrainer: " + what + " is " + value + ", expected " + expected);
+    };
+    if (config_.steps < 0) refuse("steps", std::to_string(config_.steps), "0 or more");
+    if (config_.motion_videos < 1) refuse("motion_videos (B)", std::to_string(config_.motion_videos), "at least 1");
+    if (config_.arbitrary_videos < 0)
+      refuse("arbitrary_videos (N)", std::to_string(config_.arbitrary_videos), "0 or more");
+    for (const auto& [what, p] : {std::pair<std::string, double>{"rival_negatives", config_.rival_negatives},
+                                  {"neighbour_negatives", config_.neighbour_negatives},
+                                  {"final_lr", config_.final_lr}})
+      if (!(p >= 0 && p <= 1)) refuse(what, std::to_string(p), "a value in [0, 1]");
+  }
+
   // A list per motion of other motions of the text table (rivals or neighbours), or none.
   void check_motion_lists(const std::vector<std::vector<MotionId>>& lists, const std::string& what) const {
     if (!lists.empty() && lists.size() + 1 != std::size_t(text_.rows()))
