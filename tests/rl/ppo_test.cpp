@@ -1,9 +1,12 @@
 // Tests for PPO on the toy world: it learns "reach the blue block" from a dense ground-truth reward
-// within a bounded budget, a seed reproduces a run exactly, and evaluation reports every episode's end.
+// within a bounded budget, a seed reproduces a run exactly, evaluation reports every episode's end, and a trained
+// policy acts on raw observations.
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <memory>
+#include <set>
+#include <vector>
 
 #include "ppo/ppo.hpp"
 #include "rewards/shaping.hpp"
@@ -145,4 +148,32 @@ TEST_CASE("PPO on normalised observations learns to reach and trains otherwise t
     best = std::max(best, train_reach(seed, 40000, normalised).success);
   CHECK(best >= 0.9);
   CHECK(train_reach(5, 2048, normalised).returns != train_reach(5, 2048).returns);
+}
+
+TEST_CASE("a policy acts on raw observations: greedy repeats itself and sampling spreads; another width is refused",
+          "[ppo]") {
+  const int reach = tw::task_index("reach the blue block");
+  rl::PpoConfig config;
+  config.normalise_observations = true;  // act reads through the normaliser, as training does
+  config.steps_per_env = 64;
+  rl::TaskEnv env({.task = reach, .envs = 8, .seed = 4}, std::make_shared<rl::SparseReward>());
+  rl::Ppo ppo(config, env.obs_dim(), env.actions(), 4);
+  ppo.train(env, 512);  // one update
+  victor::nn::Mat<float> obs;
+  env.reset(obs);
+  const victor::nn::Mat<float> same = obs.row(0).replicate(64, 1);
+  std::vector<int> greedy, again, sampled;
+  ppo.act(same, true, greedy);
+  ppo.act(same, true, again);
+  REQUIRE(greedy.size() == 64);
+  CHECK(greedy == again);
+  CHECK(std::set<int>(greedy.begin(), greedy.end()).size() == 1);
+  ppo.act(same, false, sampled);
+  REQUIRE(sampled.size() == 64);
+  CHECK(std::set<int>(sampled.begin(), sampled.end()).size() > 1);  // a young policy is near uniform
+  for (int a : sampled) CHECK((a >= 0 && a < env.actions()));
+  const victor::nn::Mat<float> wide = victor::nn::Mat<float>::Zero(2, env.obs_dim() + 1);
+  CHECK_THROWS_WITH(ppo.act(wide, true, greedy),
+                    Catch::Contains("observations have " + std::to_string(env.obs_dim() + 1) +
+                                    " features, the policy reads " + std::to_string(env.obs_dim())));
 }

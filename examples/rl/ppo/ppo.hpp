@@ -11,10 +11,12 @@
 #include <numeric>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "actor_critic.hpp"
 #include "observation_normaliser.hpp"
+#include "victor/error.hpp"
 #include "victor/reward/normalization.hpp"
 
 namespace victor::rl {
@@ -81,7 +83,26 @@ class Ppo {
   Ppo(const Ppo&) = delete;  // params_ points into model_
   Ppo& operator=(const Ppo&) = delete;
 
-  const ActorCritic& model() const { return model_; }
+  // The policy's actions for raw observations `obs` (one row per environment, as VecEnv gives them), read as in
+  // training, through the observation normaliser when it is on: the most likely action when `greedy`, otherwise
+  // sampled. Throws victor::shape_error for observations of another width than the policy's.
+  void act(const Mat<float>& obs, bool greedy, std::vector<int>& actions) {
+    if (obs.cols() != model_.obs_dim())
+      throw shape_error("Ppo::act: observations have " + std::to_string(obs.cols()) + " features, the policy reads " +
+                        std::to_string(model_.obs_dim()));
+    Mat<float> input, probs, log_probs;
+    ActorCritic::Tape tape;
+    model_.forward(policy_input(obs, input), tape);
+    log_softmax(tape.logits, probs, log_probs);
+    actions.resize(static_cast<std::size_t>(obs.rows()));
+    for (Eigen::Index r = 0; r < obs.rows(); ++r) {
+      Eigen::Index best = 0;
+      probs.row(r).maxCoeff(&best);
+      actions[static_cast<std::size_t>(r)] =
+          greedy ? static_cast<int>(best)
+                 : sample_categorical(&probs(r, 0), static_cast<int>(probs.cols()), rng_.uniform());
+    }
+  }
 
   // The entropy bonus of the update at `done`, the fraction of training's steps taken.
   double entropy_at(double done) const {
@@ -169,23 +190,14 @@ class Ppo {
   template <VecEnv E>
   double evaluate(E& env, bool greedy, const std::function<void(std::size_t)>& on_end = {}) {
     const auto n = env.size();
-    Mat<float> obs, input, probs, log_probs;
+    Mat<float> obs;
     env.reset(obs);
     std::vector<std::uint8_t> finished(n, 0);
     std::vector<int> actions(n);
     std::size_t finished_count = 0, successes = 0;
     VecStep step;
-    ActorCritic::Tape tape;
     while (finished_count < n) {
-      model_.forward(policy_input(obs, input), tape);
-      log_softmax(tape.logits, probs, log_probs);
-      for (std::size_t i = 0; i < n; ++i) {
-        const auto r = static_cast<Eigen::Index>(i);
-        Eigen::Index best = 0;
-        probs.row(r).maxCoeff(&best);
-        actions[i] = greedy ? static_cast<int>(best)
-                            : sample_categorical(&probs(r, 0), static_cast<int>(probs.cols()), rng_.uniform());
-      }
+      act(obs, greedy, actions);
       env.step(actions, step);
       for (std::size_t i = 0; i < n; ++i)
         if (!finished[i] && (step.terminated[i] || step.truncated[i])) {
