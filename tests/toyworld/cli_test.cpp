@@ -257,6 +257,15 @@ TEST_CASE("train-reward measures the stored progress range on the validation spl
   CHECK(held_videos > 0);
   CHECK(held_videos * 5 < train_videos);
   CHECK(evaluated(held, "")["progress_range"].is_object());  // eval-reward reads it, unmeasured motions as null
+
+  // 2 episodes per motion put none in the validation split: nothing to measure the range on, refused before
+  // training, and nothing written.
+  const fs::path few = scratch("held-out-few"), unwritten = scratch("held-out-refused.safetensors");
+  REQUIRE(run_toyworld("make-dataset --per-motion 2 --per-task 1 --arbitrary 2 --per-misordered 1 --size 32 --seed 3 "
+                       "--out " + few.string()) == 0);
+  refused("train-reward --data " + few.string() + " --out " + unwritten.string() + " --steps 2 --held-out-range", 1,
+          "dataset '" + few.string() + "': --held-out-range needs motion videos in the validation split, found none");
+  CHECK_FALSE(fs::exists(unwritten));
 }
 
 // How far each motion is read along its range in the task videos: the nearest distance d of a segment is read
