@@ -29,7 +29,9 @@ function(victor_test_area area)
       add_dependencies(victor-tests-${area} ${cli})
     endif()
   endforeach()
-  catch_discover_tests(victor-tests-${area} TEST_PREFIX "${area}: " PROPERTIES TIMEOUT 600)
+  # --warn NoTests: a test whose name the discovery cannot pass back to Catch2 (a ';' splits it in two) selects
+  # nothing and fails, where Catch2 would pass it without running a thing.
+  catch_discover_tests(victor-tests-${area} TEST_PREFIX "${area}: " EXTRA_ARGS --warn NoTests PROPERTIES TIMEOUT 600)
 endfunction()
 
 victor_test_area(core TOOLS victor-task)

@@ -42,7 +42,7 @@ TEST_CASE("PNG and BMP in every mode decode exactly as Pillow's convert(\"RGB\")
   }
 }
 
-TEST_CASE("JPEG decodes close to Pillow (libjpeg-turbo); stb's IDCT rounds differently", "[image_io]") {
+TEST_CASE("JPEG decodes close to Pillow (libjpeg-turbo) where stb's IDCT rounds differently", "[image_io]") {
   const victor::Image img = victor::io::load_image(dir + "rgb.jpg");
   REQUIRE(img.channels == 3);
   // Two decoders of the same 4:4:4 file differ only by IDCT rounding: a level or two per sample.

@@ -49,7 +49,7 @@ TEST_CASE("an MPE checkpoint rebuilds the same model, architecture included", "[
   CHECK(p1 == p2);
 }
 
-TEST_CASE("an MPE checkpoint keeps the motion context's lag and heads; files from before them read as the single "
+TEST_CASE("an MPE checkpoint keeps the motion context's lag and heads: files from before them read as the single "
           "frame and as both heads",
           "[learn][checkpoint]") {
   nn::Rng rng(2);
@@ -89,7 +89,7 @@ TEST_CASE("an MPE checkpoint keeps the motion context's lag and heads; files fro
   CHECK(read_mpe<PixelEncoder<float>>(old_context, "mpe.").progress_sees_context());
 }
 
-TEST_CASE("a conv MPE checkpoint keeps its input height; files from before it read as square", "[learn][checkpoint]") {
+TEST_CASE("a conv MPE checkpoint keeps its input height: files from before it read as square", "[learn][checkpoint]") {
   using Conv = MotionProgressModel<ConvEncoder<float>>;
   nn::Rng rng(3);
   test::SyntheticVideos v(1, 1, 0);
@@ -124,7 +124,7 @@ TEST_CASE("a conv MPE checkpoint keeps its input height; files from before it re
   }
 }
 
-TEST_CASE("a conv MPE checkpoint keeps its keypoint gains; files from before them read without",
+TEST_CASE("a conv MPE checkpoint keeps its keypoint gains: files from before them read without",
           "[learn][checkpoint]") {
   using Conv = MotionProgressModel<ConvEncoder<float>>;
   nn::Rng rng(4);

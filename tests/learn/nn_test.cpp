@@ -112,7 +112,7 @@ TEST_CASE("clip_grad_norm scales the joint norm down to the limit", "[learn][nn]
   CHECK(nn::clip_grad_norm(params, 10.0f) == Approx(1.0f).epsilon(1e-5));
 }
 
-TEST_CASE("parameters and Adam state round-trip through safetensors; bad checkpoints are named", "[learn][nn]") {
+TEST_CASE("parameters and Adam state round-trip through safetensors and bad checkpoints are named", "[learn][nn]") {
   nn::Rng rng(3);
   nn::Mlp<float> mlp({6, 5, 2}, nn::Activation::gelu, rng);
   nn::Parameters<float> params;

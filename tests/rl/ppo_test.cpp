@@ -150,7 +150,7 @@ TEST_CASE("PPO on normalised observations learns to reach and trains otherwise t
   CHECK(train_reach(5, 2048, normalised).returns != train_reach(5, 2048).returns);
 }
 
-TEST_CASE("a policy acts on raw observations: greedy repeats itself and sampling spreads; another width is refused",
+TEST_CASE("a policy acts on raw observations: greedy repeats itself and sampling spreads and another width is refused",
           "[ppo]") {
   const int reach = tw::task_index("reach the blue block");
   rl::PpoConfig config;

@@ -111,7 +111,7 @@ TEST_CASE("the light, drawer and lid openings are visible", "[toyworld][render]"
   CHECK(differing_pixels(base, lid) >= 30);
 }
 
-TEST_CASE("ground-truth boxes contain their objects; hidden blocks are not drawn", "[toyworld][render]") {
+TEST_CASE("ground-truth boxes contain their objects and hidden blocks are not drawn", "[toyworld][render]") {
   const Renderer r(224, 224);
   victor::Image img;
   for (int k = 0; k < 3; ++k)
