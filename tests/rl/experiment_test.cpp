@@ -1,8 +1,8 @@
 // Tests for `victor-toyworld experiment` and its pieces: a tiny configuration runs end to end and
 // writes results.json in the documented shape (with where the evaluation episodes end, by the reward and by the
 // oracle), the tables and valid, non-trivial PNG figures; the zoo keeps the best of several MPE candidates, or
-// averages them, reads motion in the halves of the ceiling as victor-oracle and victor do, and with held progress
-// never reads less progress than the paper's per-frame reading; bad command lines
+// averages them, saves the MPE victor reads, reads motion in the halves of the ceiling as victor-oracle and victor
+// do, and with held progress never reads less progress than the paper's per-frame reading; bad command lines
 // give exit code 2, an unknown task or reward exit code 1, each with a message naming what it refuses.
 #include <catch2/catch.hpp>
 
@@ -153,6 +153,8 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   if (int(j["open the box"]["sparse"]["escape"]["stopped"]) > 0)
     CHECK(md.find("### Where `sparse`'s failed episodes stop, and whether it leads on") != std::string::npos);
 
+  // The MPE `victor` read, which eval-reward measures (the zoo's test checks that it is the same model).
+  CHECK(tw::checkpoint_format(victor::safetensors::open(out / "victor_mpe.safetensors")) == "victor-mpe");
   for (const char* png : {"learning_curves.png", "potential_tasks.png", "potential_misordered.png",
                           "potential_correct_incorrect.png"}) {
     INFO(png);
@@ -190,6 +192,7 @@ TEST_CASE("a tiny experiment runs end to end and writes results, tables and figu
   if (int(k["open the box"]["victor-oracle"]["escape"]["stopped"]) > 0)
     CHECK(more_md.find("From the last world of up to 1 failed evaluation episodes per run") != std::string::npos);
   CHECK(more_md.find("expert demonstrations per task") == std::string::npos);
+  CHECK_FALSE(fs::exists(more / "victor_mpe.safetensors"));  // victor-oracle trains no MPE
   fs::remove_all(more);
   fs::remove_all(out);
 }
@@ -437,6 +440,48 @@ TEST_CASE("the zoo's ensemble averages the potentials of its MPE candidates", "[
     apart = std::max(apart, std::abs(alone[0][t] - alone[1][t]));
   }
   CHECK(apart > 1e-3);  // two different models, so their mean is neither one
+}
+
+// RewardZoo::save_victor_mpes (experiment's victor_mpe.safetensors): the file holds the MPE `victor` read, so the
+// reward rebuilt from it gives victor's potential on every frame, and its provenance says where it came from; with
+// an ensemble, one file per candidate; without `victor`, none.
+TEST_CASE("the zoo saves the MPE victor reads as a checkpoint that gives the same potentials", "[experiment]") {
+  const fs::path dir = fs::temp_directory_path() / ("victor_rl_saved_mpe_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  rl::ZooSettings s = tiny_zoo();
+  const rl::RewardZoo zoo(s, {"victor"}, nullptr);
+  const auto written = zoo.save_victor_mpes(dir, {{"command", "victor-toyworld experiment"}});
+  REQUIRE(written == std::vector<fs::path>{dir / "victor_mpe.safetensors"});
+  const auto schema = victor::schemas::paper_sim();
+  const tw::MpeCheckpoint saved = tw::MpeCheckpoint::load(written.front(), *schema);
+  const auto provenance = tw::read_provenance(victor::safetensors::open(written.front()), written.front());
+  CHECK(provenance["command"] == "victor-toyworld experiment");
+  CHECK(provenance["mpe_seed"] == 7);
+  CHECK(provenance["progress_range_videos"] == "training");
+  CHECK(double(provenance["concordance"]) >= 0);
+  CHECK(double(provenance["concordance"]) <= 1);
+  REQUIRE(saved.progress_range);
+  const rl::TrainedMpe rebuilt{saved.mpe, *saved.progress_range, saved.lambda_m};
+  const int task = tw::task_index("open the box then pick the blue block");
+  const std::vector<tw::World> frames = tw::run_task(task, 3).frames;
+  const auto phi = rl::potential_curve(*zoo.make("victor", task), frames, task, {s.frame});
+  const auto again = rl::potential_curve(*rl::victor_reward<victor::Hierarchical>(rebuilt, zoo.settings().mpe, task, 1),
+                                         frames, task, {s.frame});
+  REQUIRE(phi.size() == frames.size());
+  CHECK(again == phi);
+  CHECK(*std::max_element(phi.begin(), phi.end()) > *std::min_element(phi.begin(), phi.end()));
+
+  s.mpe.candidates = 2;
+  s.mpe.ensemble = true;
+  const auto both = rl::RewardZoo(s, {"victor"}, nullptr).save_victor_mpes(dir, nlohmann::json::object());
+  CHECK(both == std::vector<fs::path>{dir / "victor_mpe_1.safetensors", dir / "victor_mpe_2.safetensors"});
+  const auto seed_of = [](const fs::path& p) {
+    return tw::read_provenance(victor::safetensors::open(p), p)["mpe_seed"];
+  };
+  CHECK(seed_of(both[0]) == 7);
+  CHECK(seed_of(both[1]) == rl::candidate_seed(s.mpe, 1));
+  CHECK(rl::RewardZoo(s, {"victor-oracle", "stage"}, nullptr).save_victor_mpes(dir, {}).empty());
+  fs::remove_all(dir);
 }
 
 // The halves inside the zoo's pipeline: its tiny MPE, along an expert video of a one-stage task of several motions.

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dataset.hpp"
+#include "learned_reward.hpp"
 #include "support/checkpoint_metadata.hpp"
 #include "support/toyworld_cli.hpp"
 #include "victor/io/image_io.hpp"
@@ -353,6 +354,57 @@ TEST_CASE("eval-reward reads the motions in order with --in-order-motions", "[to
   refused(eval + model + " --advance-progress 0.8", 2, "needs --in-order-motions");
   refused(eval + model + " --in-order-motions --advance-progress 0", 2, "--advance-progress expects");
   refused(eval + model + " --in-order-motions 1", 2, "unknown argument \"1\"");  // a switch takes no value
+}
+
+// The MPE alone (experiment's victor_mpe.safetensors), here the tiny learned reward's: eval-reward reads its stages
+// from the dataset's ground-truth states, so the state metrics are null, while the metrics of the MPE itself
+// (motion among each stage's candidates, confidence, progress along the range) are those of the learned reward.
+TEST_CASE("eval-reward measures an MPE alone with the dataset's ground-truth states", "[toyworld][cli]") {
+  namespace tw = victor::toyworld;
+  const fs::path alone = scratch("learn-mpe-alone.safetensors");
+  tw::MpeCheckpoint(tw::LearnedReward::load(tiny_learned().model, *victor::schemas::paper_sim()))
+      .save(alone, {{"command", "victor-toyworld experiment --seed 5"}});
+  const auto j = evaluated(alone, ""), whole = evaluated(tiny_learned().model, "");
+  CHECK(j["states"] == "ground-truth");
+  CHECK(whole["states"] == "classifier");
+  for (const char* key : {"state_accuracy", "state_accuracy_per_object", "state_hold_margins"}) {
+    INFO(key);
+    CHECK(j[key].is_null());
+    CHECK_FALSE(whole[key].is_null());
+  }
+  CHECK(j["provenance"]["command"] == "victor-toyworld experiment --seed 5");
+  CHECK_FALSE(whole.contains("provenance"));
+  for (const char* key : {"motion_accuracy", "motion_accuracy_per_frame", "motion_frames", "arbitrary_rejection",
+                          "motion_rejection", "lambda_m", "progress_range", "task_videos", "misordered_videos"}) {
+    INFO(key);
+    CHECK(j[key] == whole[key]);
+  }
+  // With the true states every misordered video stays in its first stage: its objects never reach the states
+  // the next stage needs in the task's order.
+  CHECK(j["misordered_stage_advances"] == 0);
+  const auto ranged = evaluated(planted_model("learn-mpe-ranged-source.safetensors", 20, 5), "");
+  const fs::path ranged_alone = scratch("learn-mpe-ranged.safetensors");
+  tw::MpeCheckpoint(tw::LearnedReward::load(scratch("learn-mpe-ranged-source.safetensors"),
+                                            *victor::schemas::paper_sim()))
+      .save(ranged_alone);
+  CHECK(evaluated(ranged_alone, "")["progress_reached_in_tasks"] == ranged["progress_reached_in_tasks"]);
+  CHECK(evaluated(ranged_alone, "")["provenance"] == nlohmann::json::object());
+
+  refused(eval_command() + alone.string() + " --hold-margin 3", 2,
+          "--hold-margin: '" + alone.string() + "' is an MPE alone (a victor-mpe checkpoint)");
+  // A dataset of another frame size is refused, for either kind of model, naming both sizes.
+  const fs::path small = scratch("learn-data-48");
+  REQUIRE(run_toyworld("make-dataset --per-motion 2 --per-task 1 --arbitrary 2 --per-misordered 1 --seed 3 "
+                       "--size 48 --out " + small.string()) == 0);
+  for (const fs::path& model : {alone, tiny_learned().model})
+    refused("eval-reward --data " + small.string() + " --model " + model.string(), 1,
+            "dataset '" + small.string() + "': frames are 48x48, but the MPE of '" + model.string() +
+                "' reads 64x64 frames (make-dataset --size 64 --views 1)");
+  const fs::path other = scratch("learn-other-format.safetensors");
+  fs::copy_file(alone, other);
+  victor::test::set_metadata(other, "format", "victor-liv");
+  refused(eval_command() + other.string(), 1,
+          "metadata 'format' is \"victor-liv\", expected \"victor-learned-reward\" (train-reward) or \"victor-mpe\"");
 }
 
 // Bad models, data and options are refused by name.

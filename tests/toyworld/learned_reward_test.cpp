@@ -22,7 +22,7 @@ std::filesystem::path scratch(const std::string& name) {
 tw::LearnedReward untrained(const Schema& schema) {
   const tw::LearnedRewardSettings s;
   nn::Rng rng(3);
-  return {s.text, tw::LearnedMpe(ConvEncoder<float>(s.encoder, rng), s.text.dim(), s.heads, rng),
+  return {{s.text, tw::LearnedMpe(ConvEncoder<float>(s.encoder, rng), s.text.dim(), s.heads, rng)},
           StateClassifier<float>(schema, s.text, s.states, rng), std::vector<float>(schema.objects.size(), 1.5f)};
 }
 
@@ -141,4 +141,57 @@ TEST_CASE("a learned reward checkpoint whose metadata is not JSON is refused by 
     }
   }
   std::filesystem::remove(path);
+}
+
+// The MPE alone (experiment's victor_mpe.safetensors): its parameters, lambda_m, range and provenance round-trip;
+// each loader refuses the other's file by its format, and a provenance that is not a JSON object is refused.
+TEST_CASE("an MPE checkpoint keeps the MPE and its reading and is told apart from a learned reward",
+          "[toyworld][learned]") {
+  const auto schema = schemas::paper_sim();
+  const std::size_t motions = schema->motions.size();
+  tw::LearnedReward whole = untrained(*schema);
+  tw::MpeCheckpoint alone = whole;  // the MPE half of a learned reward
+  alone.lambda_m = 9.5f;
+  alone.progress_range = ProgressRange{std::vector<double>(motions, 20.0), std::vector<double>(motions, 5.0),
+                                       std::vector<int>(motions, 4)};
+  const auto path = scratch("mpe.safetensors");
+  alone.save(path, {{"command", "victor-toyworld experiment --seed 2"}, {"concordance", 0.75}});
+  const tw::MpeCheckpoint back = tw::MpeCheckpoint::load(path, *schema);
+  CHECK(back.lambda_m == 9.5f);
+  REQUIRE(back.progress_range);
+  CHECK(back.progress_range->start == alone.progress_range->start);
+  CHECK(back.motion_names == schema->motions);
+  const auto f = safetensors::open(path);
+  CHECK(tw::checkpoint_format(f) == "victor-mpe");
+  CHECK_FALSE(f.contains("state.config"));
+  const auto provenance = tw::read_provenance(f, path);
+  CHECK(provenance["command"] == "victor-toyworld experiment --seed 2");
+  CHECK(provenance["concordance"] == 0.75);
+
+  // The same MPE: its embeddings of a frame (and of its context frame) are those of the model saved.
+  Image frame(64, 64, 3);
+  for (std::size_t i = 0; i < frame.pixels.size(); ++i) frame.pixels[i] = std::uint8_t(i * 7 % 251);
+  const std::vector<ImageView> frames{frame.view()};
+  nn::Mat<float> f0, m0, p0, f1, m1, p1;
+  tw::LearnedMpe::tape_type tape;
+  alone.mpe.forward(frames, frames, f0, m0, p0, tape);
+  back.mpe.forward(frames, frames, f1, m1, p1, tape);
+  CHECK(m1 == m0);
+  CHECK(p1 == p0);
+
+  CHECK_THROWS_WITH(tw::LearnedReward::load(path, *schema),
+                    Catch::Contains("not a victor learned reward model") && Catch::Contains("\"victor-mpe\"") &&
+                        Catch::Contains(path.string()));
+  const auto learned = scratch("learned.safetensors");
+  whole.save(learned);
+  CHECK_THROWS_WITH(tw::MpeCheckpoint::load(learned, *schema),
+                    Catch::Contains("not a victor MPE") && Catch::Contains("\"victor-learned-reward\""));
+  for (const char* garbage : {"[1, 2]", "not json", "\"a string\""}) {
+    INFO(garbage);
+    test::set_metadata(path, "provenance", garbage);
+    CHECK_THROWS_WITH(tw::read_provenance(safetensors::open(path), path),
+                      Catch::Contains("'provenance'") && Catch::Contains("expected a JSON object"));
+  }
+  std::filesystem::remove(path);
+  std::filesystem::remove(learned);
 }

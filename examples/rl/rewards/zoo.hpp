@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -16,6 +17,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "liv.hpp"
 #include "lorel.hpp"
@@ -149,6 +152,27 @@ class RewardZoo {
   // The settings the models were trained with: the given ones, the MPE's input read from the frame format.
   const ZooSettings& settings() const { return settings_; }
   const VideoSet& task_demos() const { return tasks_; }
+
+  // Writes the MPE `victor` and its ablations read as a victor-mpe checkpoint eval-reward measures,
+  // DIR/victor_mpe.safetensors (with MpeSettings::ensemble, victor_mpe_K.safetensors for each candidate K), with
+  // `provenance` and the MPE's seed, concordance and range in its provenance. None without a trained `victor`.
+  std::vector<std::filesystem::path> save_victor_mpes(const std::filesystem::path& dir,
+                                                      nlohmann::json provenance) const {
+    std::vector<std::filesystem::path> written;
+    for (std::size_t k = 0; k < victor_.size(); ++k) {
+      const TrainedMpe& t = victor_[k];
+      tw::MpeCheckpoint c{settings_.mpe.text, t.model};
+      c.lambda_m = t.lambda_m;
+      c.progress_range = t.range;
+      provenance["mpe_seed"] = t.seed;
+      provenance["concordance"] = t.concordance;
+      provenance["progress_range_videos"] = settings_.mpe.held_out_range ? "held-out" : "training";
+      const std::string suffix = victor_.size() > 1 ? "_" + std::to_string(k + 1) : "";
+      written.push_back(dir / ("victor_mpe" + suffix + ".safetensors"));
+      c.save(written.back(), provenance);
+    }
+    return written;
+  }
 
   // A fresh reward function for one task; safe to call from several threads.
   std::shared_ptr<RewardFunction> make(const std::string& name, int task) const {

@@ -2,7 +2,7 @@
 // on them, train PPO on "open the drawer then move the blue block to the drawer" once with the
 // `victor` reward, once with `sparse` and once with `victor-oracle` (the ceiling: a perfect Motion
 // Progress Evaluator), print the three success rates, where the victor reward falls in the way of its failed
-// episodes and of expert demonstrations (escape_probe.hpp), and write the potential curves.
+// episodes and of expert demonstrations (escape_probe.hpp), and write the potential curves and the MPE.
 #include <Eigen/Core>
 
 #include <chrono>
@@ -34,6 +34,8 @@ int run(const std::vector<std::string>& argv) {
   std::fprintf(stderr, "[1/4] task: \"%s\"\n", std::string(tw::task_names[std::size_t(task)]).c_str());
   std::fprintf(stderr, "[2/4] motion-level videos and the VICtoR reward model (trained on motion videos only)\n");
   const rl::RewardZoo zoo(options.zoo, {"victor"}, &std::cerr);
+  const auto mpes =
+      zoo.save_victor_mpes(out, {{"command", rl::command_line("demo", argv)}, {"video_set", options.zoo.seed}});
   std::fprintf(stderr, "      done at %.0f s\n", elapsed());
 
   std::fprintf(stderr, "[3/4] PPO with the victor, sparse and victor-oracle rewards, in parallel (%ld steps each)\n",
@@ -94,8 +96,8 @@ int run(const std::vector<std::string>& argv) {
                   "more than %.2f below its best so far\n", n, rl::escape_wall);
     }
   }
-  std::printf("figures: %s, %s (%.0f s in all)\n", (out / "potential.png").string().c_str(),
-              (out / "learning_curves.png").string().c_str(), elapsed());
+  std::printf("figures: %s, %s; the reward's MPE: %s (%.0f s in all)\n", (out / "potential.png").string().c_str(),
+              (out / "learning_curves.png").string().c_str(), mpes.front().string().c_str(), elapsed());
   return 0;
 }
 

@@ -3,7 +3,9 @@
 // argmax), object-state accuracy, the Spearman correlation of phi with time on successful task videos, and how
 // often misordered videos advanced the stage; and how far along its stored range each motion is read in the
 // task videos. --calibrated-progress E reads progress as experiment's option of that name does
-// (CalibratedProgress on the checkpoint's progress range), so phi's correlation can be compared.
+// (CalibratedProgress on the checkpoint's progress range), so phi's correlation can be compared. The model is
+// train-reward's (its stages from its object-state classifier) or the MPE an experiment's `victor` reward read
+// (a victor-mpe checkpoint: its stages from the dataset's ground-truth states, as in the experiment, §5.1).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -12,6 +14,7 @@
 #include <map>
 #include <numeric>
 #include <optional>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
@@ -20,6 +23,7 @@
 #include "learned_reward.hpp"
 #include "tasks.hpp"
 #include "victor/knowledge/decomposer.hpp"
+#include "victor/stage/ground_truth_states.hpp"
 
 namespace victor::toyworld {
 namespace {
@@ -69,14 +73,22 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// The observations of a dataset episode (frames and detector boxes only: no ground-truth states or motions).
+// The observations of a dataset episode: frames and detector boxes, and the ground-truth states only for a model
+// that reads them (`states`); never the motions.
 struct EpisodeObservations {
   TrainingVideo video;
   std::vector<Observation> obs;
-  EpisodeObservations(const DatasetReader& data, std::size_t e, const SchemaMap& map) : video(episode_video(data, e, map)) {
-    for (std::size_t i = 0; i < video.frames.size(); ++i) obs.push_back({video.frames[i], nullptr, &video.boxes[i], nullptr, false});
+  EpisodeObservations(const DatasetReader& data, std::size_t e, const SchemaMap& map, bool states = false)
+      : video(episode_video(data, e, map)) {
+    for (std::size_t i = 0; i < video.frames.size(); ++i)
+      obs.push_back({video.frames[i], states ? &video.states[i] : nullptr, &video.boxes[i], nullptr, false});
   }
 };
+
+// Whether a reward model's stages come from ground-truth states (a victor-mpe checkpoint) rather than a classifier.
+template <class Model>
+constexpr bool reads_true_states =
+    std::is_same_v<std::remove_cvref_t<decltype(std::declval<const Model&>().state_estimator())>, GroundTruthStates>;
 
 // The stage, potential and motion of every frame of an episode under the task's knowledge.
 template <class Model>
@@ -155,11 +167,13 @@ nlohmann::json progress_reached(const Evaluator& evaluator, const std::optional<
   return out;
 }
 
-// Every metric of the reward model `model` built from `learned`, on the split `val`.
+// Every metric of the reward model `model` built from `learned`, on the split `val`; the state metrics are null
+// for a model reading ground-truth states.
 template <class Model>
-nlohmann::json measure(const Model& model, const LearnedReward& learned, const std::shared_ptr<const Schema>& schema,
+nlohmann::json measure(const Model& model, const MpeCheckpoint& learned, const std::shared_ptr<const Schema>& schema,
                        const DatasetReader& val) {
   const SchemaMap map(*schema);
+  constexpr bool true_states = reads_true_states<Model>;
 
   // The motion among the candidates of every stage template holding the video's motion, as the reward model
   // steps an environment through the video frame by frame (so FilteredSelection's memory counts), and the paper's
@@ -219,7 +233,8 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
   std::size_t state_right = 0, state_total = 0;
   std::vector<std::size_t> state_right_of(schema->objects.size()), state_total_of(schema->objects.size());
   // Frame by frame, as the reward model steps an environment, so the estimator's memory of the episode counts.
-  for (std::size_t e = 0; e < val.episode_count(); ++e) {
+  // Ground-truth states have nothing to measure.
+  for (std::size_t e = 0; e < val.episode_count() && !true_states; ++e) {
     const EpisodeObservations ep(val, e, map);
     auto states_ws = model.state_estimator().make_workspace(*schema, 1);
     std::vector<ObjectStates> out(ep.obs.size());
@@ -242,7 +257,7 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
   nlohmann::json per_task = nlohmann::json::object();
   std::vector<std::vector<double>> task_rho(task_names.size());
   for (std::size_t e : val.episodes_of(EpisodeKind::task)) {
-    const EpisodeObservations ep(val, e, map);
+    const EpisodeObservations ep(val, e, map, true_states);
     const int task = val.episode(e).task;
     const TaskKnowledge k = decompose(schema, task_names[std::size_t(task)], ep.video.states.front());
     std::vector<double> phi;
@@ -264,7 +279,7 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
     if (!task_rho[t].empty()) per_task[std::string(task_names[t])] = median(task_rho[t]);
   std::size_t advanced = 0, misordered = 0;
   for (std::size_t e : val.episodes_of(EpisodeKind::misordered)) {
-    const EpisodeObservations ep(val, e, map);
+    const EpisodeObservations ep(val, e, map, true_states);
     const TaskKnowledge k = decompose(schema, task_names[std::size_t(val.episode(e).task)], ep.video.states.front());
     const auto steps = score_episode(model, k, ep);
     const StageIndex first = steps.front().stage;
@@ -286,7 +301,7 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
     top_confusions.push_back({{"true", confused[c].first.substr(0, confused[c].first.find(" -> "))},
                               {"predicted", confused[c].first.substr(confused[c].first.find(" -> ") + 4)},
                               {"frames", confused[c].second}});
-  nlohmann::json per_object = nlohmann::json::object();
+  nlohmann::json per_object = true_states ? nlohmann::json() : nlohmann::json::object();
   for (std::size_t c = 0; c < state_total_of.size(); ++c)
     if (state_total_of[c]) per_object[schema->objects[c].name] = double(state_right_of[c]) / double(state_total_of[c]);
   nlohmann::json range = nullptr;  // null for a checkpoint older than the stored range
@@ -308,7 +323,9 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
       {"motion_confusions", top_confusions},
       {"arbitrary_rejection", arbitrary_frames ? double(arbitrary_rejected) / double(arbitrary_frames) : 0.0},
       {"motion_rejection", motion_total ? double(motion_rejected) / double(motion_total) : 0.0},
-      {"state_accuracy", state_total ? double(state_right) / double(state_total) : 0.0},
+      {"states", true_states ? "ground-truth" : "classifier"},
+      {"state_accuracy",
+       true_states ? nlohmann::json() : nlohmann::json(state_total ? double(state_right) / double(state_total) : 0.0)},
       {"state_predictions", state_total},
       {"state_accuracy_per_object", per_object},
       {"potential_spearman_median", median(rho)},
@@ -317,7 +334,6 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
       {"task_videos", rho.size()},
       {"misordered_stage_advances", advanced},
       {"misordered_videos", misordered},
-      {"state_hold_margins", learned.hold_margins},
       {"context_lag", learned.mpe.context_lag()},
       {"progress_context", learned.mpe.progress_sees_context()},
       {"stickiness", learned.selection.stickiness},
@@ -331,6 +347,24 @@ nlohmann::json measure(const Model& model, const LearnedReward& learned, const s
        progress_reached(evaluator, learned.progress_range, schema, val, learned.advance_progress)}};
 }
 
+// A victor-mpe checkpoint's reward model: stages from the observations' ground-truth states, as experiment's.
+template <class Progress>
+auto true_state_model(const MpeCheckpoint& learned, Progress progress) {
+  return RewardModel<GroundTruthStates, ExactMatch, LearnedEvaluatorWith<Progress>, Hierarchical>(
+      GroundTruthStates{}, ExactMatch{}, learned.evaluator(std::move(progress)));
+}
+
+// The MPE reads frames of one size only (its encoder would resample others into nonsense): the dataset's must be it.
+void check_frames(const DatasetReader& val, const MpeCheckpoint& learned, const std::filesystem::path& data,
+                  const std::filesystem::path& model) {
+  const ConvEncoderConfig& e = learned.mpe.encoder().config();
+  if (val.width() != e.input || val.height() != e.height())
+    throw format_error("dataset '" + data.string() + "': frames are " + std::to_string(val.width()) + "x" +
+                       std::to_string(val.height()) + ", but the MPE of '" + model.string() + "' reads " +
+                       std::to_string(e.input) + "x" + std::to_string(e.height()) + " frames (make-dataset --size " +
+                       std::to_string(e.input) + " --views " + std::to_string(e.height() / e.input) + ")");
+}
+
 int run(const std::vector<std::string>& argv) {
   const cli::Args args(argv,
                        {"--data", "--model", "--split", "--hold-margin", "--stickiness", "--lambda-c",
@@ -341,20 +375,46 @@ int run(const std::vector<std::string>& argv) {
   if (split != "validation" && split != "train")
     throw cli::usage_error("option --split expects validation or train, got \"" + split + "\"");
   const auto schema = schemas::paper_sim();
-  LearnedReward learned = LearnedReward::load(model_path, *schema);
-  if (args.get("--hold-margin"))
-    learned.hold_margins.assign(learned.hold_margins.size(), args.number<float>("--hold-margin", 0.f, 0.f, 1e6f));
+  const std::string format = checkpoint_format(safetensors::open(model_path));
+  if (format != "victor-learned-reward" && format != "victor-mpe")
+    throw format_error("checkpoint '" + model_path.string() + "': metadata 'format' is " +
+                       (format.empty() ? std::string("missing") : "\"" + format + "\"") +
+                       ", expected \"victor-learned-reward\" (train-reward) or \"victor-mpe\" (experiment)");
+  const bool mpe_only = format == "victor-mpe";
+  if (mpe_only && args.get("--hold-margin"))
+    throw cli::usage_error("--hold-margin: '" + model_path.string() + "' is an MPE alone (a victor-mpe checkpoint), " +
+                           "whose stages come from the dataset's ground-truth states; it has no state classifier");
+  std::optional<LearnedReward> reward;
+  std::optional<MpeCheckpoint> alone;
+  if (mpe_only)
+    alone = MpeCheckpoint::load(model_path, *schema);
+  else
+    reward = LearnedReward::load(model_path, *schema);
+  MpeCheckpoint& learned = mpe_only ? *alone : *reward;
+  if (reward && args.get("--hold-margin"))
+    reward->hold_margins.assign(reward->hold_margins.size(), args.number<float>("--hold-margin", 0.f, 0.f, 1e6f));
   learned.selection.stickiness = args.number<float>("--stickiness", learned.selection.stickiness, 0.f, 0.999f);
   learned.lambda_c = args.number<float>("--lambda-c", learned.lambda_c, 0.f, 1.f);
   learned.selection.in_order = args.flag("--in-order-motions");
   learned.advance_progress = cli::advance_progress_option(args, learned.selection.in_order);
   learned.lapse_progress = cli::lapse_progress_option(args, learned.advance_progress);
   const DatasetReader val(data_dir, split == "train" ? Split::train : Split::validation);
+  check_frames(val, learned, data_dir, model_path);
   // 0: the paper's WellPosedProgress{lambda_m}; in (0, 1]: each motion read on its own range, this at its mean end.
   const double calibrated = args.number("--calibrated-progress", 0.0, 0.0, 1.0);
-  nlohmann::json result =
-      calibrated > 0 ? measure(learned.reward_model(learned.calibrated_progress(float(calibrated))), learned, schema, val)
-                     : measure(learned.reward_model(), learned, schema, val);
+  const auto measured = [&](auto compose) {
+    return calibrated > 0 ? measure(compose(learned.calibrated_progress(float(calibrated))), learned, schema, val)
+                          : measure(compose(WellPosedProgress{learned.lambda_m}), learned, schema, val);
+  };
+  nlohmann::json result;
+  if (reward) {
+    result = measured([&](auto progress) { return reward->reward_model(std::move(progress)); });
+    result["state_hold_margins"] = reward->hold_margins;
+  } else {
+    result = measured([&](auto progress) { return true_state_model(learned, std::move(progress)); });
+    result["state_hold_margins"] = nullptr;
+    result["provenance"] = read_provenance(safetensors::open(model_path), model_path);
+  }
   result["calibrated_progress"] = calibrated;
   result["split"] = split;
   std::printf("%s\n", result.dump().c_str());
@@ -364,8 +424,10 @@ int run(const std::vector<std::string>& argv) {
 }  // namespace
 }  // namespace victor::toyworld
 
-VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward", "measure a trained reward model on the validation split (JSON)",
-                                      "--data DIR --model MODEL.safetensors [--split validation|train] [--hold-margin M] "
+VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward",
+                                      "measure a trained reward model or MPE on the validation split (JSON)",
+                                      "--data DIR --model MODEL.safetensors|victor_mpe.safetensors "
+                                      "[--split validation|train] [--hold-margin M] "
                                       "[--stickiness S] [--lambda-c C] "
                                       "[--in-order-motions [--advance-progress P [--lapse-progress L]]] "
                                       "[--calibrated-progress X]",

@@ -1,5 +1,6 @@
 // victor-toyworld experiment: PPO with each named reward on each task and seed (§5.2–5.3), writing
-// results.json, the paper's Tables 1–3 as markdown, learning curves and potential-curve figures.
+// results.json, the paper's Tables 1–3 as markdown, learning curves and potential-curve figures, and the MPE
+// `victor` read, which eval-reward measures.
 #include <Eigen/Core>
 
 #include <chrono>
@@ -40,6 +41,9 @@ int run(const std::vector<std::string>& argv) {
                tasks.size(), rewards.size(), seeds, first_seed, options.experiment.threads,
                options.experiment.steps_scale);
   const rl::RewardZoo zoo(options.zoo, rewards, &std::cerr);
+  const std::string command = rl::command_line("experiment", argv);
+  const std::filesystem::path dir(out);
+  const auto mpes = zoo.save_victor_mpes(dir, {{"command", command}, {"video_set", options.zoo.seed}});
   const auto runs = rl::run_experiment(tasks, rewards, first_seed, seeds, zoo, options.experiment, stderr);
   rl::Outcomes results = rl::outcomes(runs);
   if (options.experiment.expert_demonstrations > 0) {
@@ -48,9 +52,6 @@ int run(const std::vector<std::string>& argv) {
     results.experts = rl::probe_rewards_on_experts(tasks, rewards, zoo, options.experiment);
   }
 
-  std::string command = "victor-toyworld experiment";
-  for (const auto& s : argv) command += " " + (s.find(' ') != std::string::npos ? "\"" + s + "\"" : s);
-  const std::filesystem::path dir(out);
   rl::write_results_json(dir / "results.json", results);
   rl::write_tables_markdown(dir / "tables.md", results, command, options.experiment.escape_episodes,
                             options.experiment.expert_demonstrations);
@@ -58,7 +59,8 @@ int run(const std::vector<std::string>& argv) {
   std::fprintf(stderr, "writing potential-curve figures ...\n");
   rl::write_potential_figures(dir, zoo, rewards);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("wrote %s/{results.json,tables.md,learning_curves.png,potential_*.png} in %.0f s\n", out.c_str(), seconds);
+  std::printf("wrote %s/{results.json,tables.md,learning_curves.png,potential_*.png%s} in %.0f s\n", out.c_str(),
+              mpes.empty() ? "" : mpes.size() > 1 ? ",victor_mpe_*.safetensors" : ",victor_mpe.safetensors", seconds);
   return 0;
 }
 

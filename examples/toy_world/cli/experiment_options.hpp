@@ -47,6 +47,14 @@ inline constexpr std::string_view shared_options_usage =
     "[--frame-size N] [--views 1|2] [--keypoints] "
     "[--context-lag K [--motion-context-only]] [--progress-ema A | --held-progress] [--seed S]";
 
+// The command line as a shell would take it back ("victor-toyworld experiment --tasks \"open the box\" ..."), for
+// the record that a run's outputs keep.
+inline std::string command_line(const std::string& command, const std::vector<std::string>& argv) {
+  std::string line = "victor-toyworld " + command;
+  for (const auto& s : argv) line += " " + (s.find(' ') != std::string::npos ? "\"" + s + "\"" : s);
+  return line;
+}
+
 // Parses a command line of the command's `own` options and the shared ones.
 inline toyworld::cli::Args shared_options(const std::vector<std::string>& argv, std::vector<std::string_view> own) {
   own.insert(own.end(), shared_option_names.begin(), shared_option_names.end());

@@ -1,6 +1,7 @@
 // The learned VICtoR reward model of the toy world (issue 4): the Motion Progress Evaluator and the
 // object-state classifier trained on the dataset's motion-level videos, saved together in one safetensors
-// file, and composed into a RewardModel with the classifier as state estimator and the MPE as evaluator.
+// file, and composed into a RewardModel with the classifier as state estimator and the MPE as evaluator; and the
+// MPE alone, as experiment's `victor` reward reads it.
 #pragma once
 
 #include <cmath>
@@ -162,14 +163,30 @@ inline std::optional<ProgressRange> read_progress_range(const safetensors::File&
   return r;
 }
 
-struct LearnedReward {
+// The metadata entry "format" of a checkpoint: "victor-learned-reward" (train-reward) or "victor-mpe"
+// (experiment); empty when it has none.
+inline std::string checkpoint_format(const safetensors::File& f) {
+  const auto it = f.metadata().find("format");
+  return it == f.metadata().end() ? std::string() : it->second;
+}
+
+inline void expect_format(const safetensors::File& f, const std::filesystem::path& path, const std::string& format,
+                          const std::string& what) {
+  if (const std::string got = checkpoint_format(f); got != format)
+    throw format_error("checkpoint '" + path.string() + "': not " + what + " (metadata 'format' is " +
+                       (got.empty() ? std::string("missing") : "\"" + got + "\"") + ", expected \"" + format + "\")");
+}
+
+// The MPE and what reads it: its text encoder, lambda_m, progress range, motion selection and confidence gate.
+// The MPE half of a LearnedReward, and alone a "victor-mpe" checkpoint: the MPE an experiment's `victor` reward
+// read (experiment writes it beside its results), whose stages come from ground-truth object states, as the
+// policies' do (§5.1).
+struct MpeCheckpoint {
   HashTextEncoder text;
   LearnedMpe mpe;
-  StateClassifier<float> states;
-  std::vector<float> hold_margins;  // one per object
   FilteredSelection selection = LearnedRewardSettings{}.selection;
   float lambda_c = LearnedRewardSettings{}.lambda_c;
-  float lambda_m = WellPosedProgress{}.lambda_m;  // train-reward sets it with choose_lambda_m
+  float lambda_m = WellPosedProgress{}.lambda_m;  // set with choose_lambda_m by train-reward and experiment
   // The MPE's progress range on its training videos, which lambda_m was chosen from; for CalibratedProgress.
   std::optional<ProgressRange> progress_range;
   // With selection.in_order, in (0, 1]: selection.advance_bar from advance_bars(progress range, this); 0: none.
@@ -178,15 +195,12 @@ struct LearnedReward {
   float lapse_progress = 0;
   std::vector<std::string> motion_names;  // the schema's, by MotionId (load sets them): an ill-posed range names one
 
-  LearnedVictor reward_model() const { return reward_model(WellPosedProgress{lambda_m}); }
   template <class Progress>
-  LearnedVictorWith<Progress> reward_model(Progress progress) const {
+  LearnedEvaluatorWith<Progress> evaluator(Progress progress) const {
     // range() only when asked for: a checkpoint older than its progress range still reads without a bar.
     FilteredSelection barred =
         advance_progress != 0 ? with_advance_bars(selection, range(), advance_progress, lapse_progress) : selection;
-    return LearnedVictorWith<Progress>(
-        ClassifierStates<>(states, {}, hold_margins), ExactMatch{},
-        LearnedEvaluatorWith<Progress>(mpe, text, {}, {}, std::move(progress), lambda_c, std::move(barred)));
+    return LearnedEvaluatorWith<Progress>(mpe, text, {}, {}, std::move(progress), lambda_c, std::move(barred));
   }
 
   // Each motion read on its own range (CalibratedProgress).
@@ -201,20 +215,77 @@ struct LearnedReward {
     return *progress_range;
   }
 
-  // One file: "mpe.*" and "state.*" tensors, the architecture, text encoder, lambda_m and the progress range in the metadata,
-  // and optionally the MPE trainer's state for resuming.
-  template <class Trainer = MpeTrainer<LearnedMpe>>
-  void save(const std::filesystem::path& path, const Trainer* trainer = nullptr) {
-    safetensors::Writer w;
-    w.metadata("format", "victor-learned-reward");
+  // "mpe.*" tensors with the architecture, and the text encoder, lambda_m and the progress range in the metadata.
+  void write(safetensors::Writer& w) {
     w.metadata("text_encoder", to_json(text).dump());
-    w.metadata("state_hold_margins", nlohmann::json(hold_margins).dump());
     w.metadata("lambda_m", nlohmann::json(lambda_m).dump());
     if (progress_range)
       w.metadata("progress_range", nlohmann::json{{"start", progress_range->start},
                                                   {"end", progress_range->end},
                                                   {"videos", progress_range->videos}}.dump());
     write_mpe(w, mpe, "mpe.");
+  }
+
+  static MpeCheckpoint read(const safetensors::File& f, const std::filesystem::path& path, const Schema& schema) {
+    HashTextEncoder text = hash_text_encoder(f, "text_encoder");
+    LearnedMpe mpe = read_mpe<ConvEncoder<float>>(f, "mpe.");
+    if (mpe.text_dim() != text.dim())
+      throw format_error("checkpoint '" + path.string() + "': heads of width " + std::to_string(mpe.text_dim()) +
+                         " but a text encoder of width " + std::to_string(text.dim()));
+    MpeCheckpoint out{text, std::move(mpe)};
+    out.lambda_m = read_lambda_m(f, path);
+    out.progress_range = read_progress_range(f, path, schema.motions.size());
+    out.motion_names = schema.motions;
+    return out;
+  }
+
+  // A "victor-mpe" file; `provenance`, a JSON object, says where the MPE comes from (eval-reward prints it back).
+  void save(const std::filesystem::path& path, const nlohmann::json& provenance = nlohmann::json::object()) {
+    safetensors::Writer w;
+    w.metadata("format", "victor-mpe");
+    w.metadata("provenance", provenance.dump());
+    write(w);
+    w.save(path);
+  }
+
+  static MpeCheckpoint load(const std::filesystem::path& path, const Schema& schema) {
+    const auto f = safetensors::open(path);
+    expect_format(f, path, "victor-mpe", "a victor MPE");
+    return read(f, path, schema);
+  }
+};
+
+// The provenance a victor-mpe checkpoint stores (MpeCheckpoint::save), or an empty object.
+inline nlohmann::json read_provenance(const safetensors::File& f, const std::filesystem::path& path) {
+  const auto it = f.metadata().find("provenance");
+  if (it == f.metadata().end()) return nlohmann::json::object();
+  auto j = nlohmann::json::parse(it->second, nullptr, false);
+  if (!j.is_object())
+    throw format_error("checkpoint '" + path.string() + "': metadata 'provenance' holds '" + it->second.substr(0, 200) +
+                       "', expected a JSON object");
+  return j;
+}
+
+// The MPE and the object-state classifier: train-reward's "victor-learned-reward" file.
+struct LearnedReward : MpeCheckpoint {
+  StateClassifier<float> states;
+  std::vector<float> hold_margins;  // one per object
+
+  LearnedVictor reward_model() const { return reward_model(WellPosedProgress{lambda_m}); }
+  template <class Progress>
+  LearnedVictorWith<Progress> reward_model(Progress progress) const {
+    return LearnedVictorWith<Progress>(ClassifierStates<>(states, {}, hold_margins), ExactMatch{},
+                                       evaluator(std::move(progress)));
+  }
+
+  // One file: "mpe.*" and "state.*" tensors, the architecture, text encoder, lambda_m and the progress range in the
+  // metadata, and optionally the MPE trainer's state for resuming.
+  template <class Trainer = MpeTrainer<LearnedMpe>>
+  void save(const std::filesystem::path& path, const Trainer* trainer = nullptr) {
+    safetensors::Writer w;
+    w.metadata("format", "victor-learned-reward");
+    w.metadata("state_hold_margins", nlohmann::json(hold_margins).dump());
+    write(w);
     write_state_classifier(w, states, "state.");
     if (trainer) trainer->save_state(w, "mpe.");
     w.save(path);
@@ -222,21 +293,11 @@ struct LearnedReward {
 
   static LearnedReward load(const std::filesystem::path& path, const Schema& schema) {
     const auto f = safetensors::open(path);
-    const auto fmt = f.metadata().find("format");
-    if (fmt == f.metadata().end() || fmt->second != "victor-learned-reward")
-      throw format_error("checkpoint '" + path.string() + "': not a victor learned reward model (metadata 'format')");
-    HashTextEncoder text = hash_text_encoder(f, "text_encoder");
-    LearnedMpe mpe = read_mpe<ConvEncoder<float>>(f, "mpe.");
-    if (mpe.text_dim() != text.dim())
-      throw format_error("checkpoint '" + path.string() + "': heads of width " + std::to_string(mpe.text_dim()) +
-                         " but a text encoder of width " + std::to_string(text.dim()));
-    StateClassifier<float> states = read_state_classifier(f, "state.", schema, text);
+    expect_format(f, path, "victor-learned-reward", "a victor learned reward model");
+    MpeCheckpoint mpe = read(f, path, schema);
+    StateClassifier<float> states = read_state_classifier(f, "state.", schema, mpe.text);
     std::vector<float> hold_margins = read_hold_margins(f, path, states.object_count());
-    LearnedReward out{text, std::move(mpe), std::move(states), std::move(hold_margins)};
-    out.lambda_m = read_lambda_m(f, path);
-    out.progress_range = read_progress_range(f, path, schema.motions.size());
-    out.motion_names = schema.motions;
-    return out;
+    return {std::move(mpe), std::move(states), std::move(hold_margins)};
   }
 };
 

@@ -63,7 +63,7 @@ int run(const std::vector<std::string>& argv) {
   nn::Rng rng(s.mpe.seed * 7919 + 1);
   LearnedReward model =
       resume ? LearnedReward::load(*resume, *schema)
-             : LearnedReward{s.text, LearnedMpe(ConvEncoder<float>(s.encoder, rng), s.text.dim(), s.heads, rng),
+             : LearnedReward{{s.text, LearnedMpe(ConvEncoder<float>(s.encoder, rng), s.text.dim(), s.heads, rng)},
                              StateClassifier<float>(*schema, s.text, s.states, rng),
                              std::vector<float>(schema->objects.size(), s.state_hold_margin)};
   if (const ConvEncoderConfig& e = model.mpe.encoder().config();  // refused before the videos are read
