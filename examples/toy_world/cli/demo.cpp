@@ -68,10 +68,10 @@ int run(const std::vector<std::string>& argv) {
   rl::write_learning_curves(out / "learning_curves.png", runs, {task}, rewards);
 
   // The sampled policy's, as experiment reports; greedy beside it (RunResult::greedy_success).
-  std::printf("success rate with victor: %.2f (greedy %.2f)\n", runs[0].success, runs[0].greedy_success);
-  std::printf("success rate with sparse: %.2f (greedy %.2f)\n", runs[1].success, runs[1].greedy_success);
-  std::printf("success rate with victor-oracle (the ceiling of a perfect MPE): %.2f (greedy %.2f)\n", runs[2].success,
-              runs[2].greedy_success);
+  for (std::size_t i = 0; i < rewards.size(); ++i)
+    std::printf("success rate with %s%s: %.2f (greedy %.2f)\n", rewards[i].c_str(),
+                rewards[i] == "victor-oracle" ? " (the ceiling of a perfect MPE)" : "", runs[i].success,
+                runs[i].greedy_success);
   std::printf("victor's evaluation episodes end at potential %.2f by the victor reward and %.2f by the oracle (1 = done)\n",
               runs[0].end_potential, runs[0].end_oracle_potential);
   const rl::EscapeProbe& probe = runs[0].escape;

@@ -36,7 +36,7 @@ struct ProgressRange {
 };
 
 // Whether motion b's range can be read: measured on videos, its mean start a finite distance above its mean end
-// (a motion the model brings nearer its text).
+// (a motion the model brings nearer its text), and that end a distance, never below 0.
 inline bool well_posed(const ProgressRange& r, std::size_t b) {
   return r.videos[b] > 0 && std::isfinite(r.start[b]) && std::isfinite(r.end[b]) && r.start[b] > r.end[b] &&
          r.end[b] >= 0;
