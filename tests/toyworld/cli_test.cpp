@@ -358,8 +358,10 @@ TEST_CASE("eval-reward reads the motions in order with --in-order-motions", "[to
 
 // The MPE alone (experiment's victor_mpe.safetensors), here the tiny learned reward's: eval-reward reads its stages
 // from the dataset's ground-truth states, so the state metrics are null, while the metrics of the MPE itself
-// (motion among each stage's candidates, confidence, progress along the range) are those of the learned reward.
-TEST_CASE("eval-reward measures an MPE alone with the dataset's ground-truth states", "[toyworld][cli]") {
+// (motion among each stage's candidates, confidence, progress along the range) are those of the learned reward,
+// and all of them those of the learned reward read with the true states.
+TEST_CASE("eval-reward measures an MPE alone or a learned reward with the dataset's ground-truth states",
+          "[toyworld][cli]") {
   namespace tw = victor::toyworld;
   const fs::path alone = scratch("learn-mpe-alone.safetensors");
   tw::MpeCheckpoint(tw::LearnedReward::load(tiny_learned().model, *victor::schemas::paper_sim()))
@@ -390,8 +392,20 @@ TEST_CASE("eval-reward measures an MPE alone with the dataset's ground-truth sta
   CHECK(evaluated(ranged_alone, "")["progress_reached_in_tasks"] == ranged["progress_reached_in_tasks"]);
   CHECK(evaluated(ranged_alone, "")["provenance"] == nlohmann::json::object());
 
+  // The whole model read with the true states too (--states ground-truth) is the MPE alone, to the last digit.
+  auto truth = evaluated(tiny_learned().model, " --states ground-truth");
+  CHECK(truth["states"] == "ground-truth");
+  truth["provenance"] = j["provenance"];
+  CHECK(truth == j);
+
   refused(eval_command() + alone.string() + " --hold-margin 3", 2,
           "--hold-margin: '" + alone.string() + "' is an MPE alone (a victor-mpe checkpoint)");
+  refused(eval_command() + alone.string() + " --states classifier", 2,
+          "--states classifier: '" + alone.string() + "' is an MPE alone");
+  refused(eval_command() + tiny_learned().model.string() + " --states ground-truth --hold-margin 3", 2,
+          "--hold-margin: the stages come from ground-truth states");
+  refused(eval_command() + tiny_learned().model.string() + " --states oracle", 2,
+          "option --states expects classifier or ground-truth, got \"oracle\"");
   // A dataset of another frame size is refused, for either kind of model, naming both sizes.
   const fs::path small = scratch("learn-data-48");
   REQUIRE(run_toyworld("make-dataset --per-motion 2 --per-task 1 --arbitrary 2 --per-misordered 1 --seed 3 "

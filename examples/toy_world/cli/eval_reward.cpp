@@ -5,7 +5,8 @@
 // task videos. --calibrated-progress E reads progress as experiment's option of that name does
 // (CalibratedProgress on the checkpoint's progress range), so phi's correlation can be compared. The model is
 // train-reward's (its stages from its object-state classifier) or the MPE an experiment's `victor` reward read
-// (a victor-mpe checkpoint: its stages from the dataset's ground-truth states, as in the experiment, §5.1).
+// (a victor-mpe checkpoint: its stages from the dataset's ground-truth states, as in the experiment, §5.1);
+// --states ground-truth reads train-reward's model so too.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -367,7 +368,7 @@ void check_frames(const DatasetReader& val, const MpeCheckpoint& learned, const 
 
 int run(const std::vector<std::string>& argv) {
   const cli::Args args(argv,
-                       {"--data", "--model", "--split", "--hold-margin", "--stickiness", "--lambda-c",
+                       {"--data", "--model", "--split", "--states", "--hold-margin", "--stickiness", "--lambda-c",
                         "--calibrated-progress", "--advance-progress", "--lapse-progress"},
                        {"--in-order-motions"});
   const std::filesystem::path data_dir = args.required("--data"), model_path = args.required("--model");
@@ -381,9 +382,20 @@ int run(const std::vector<std::string>& argv) {
                        (format.empty() ? std::string("missing") : "\"" + format + "\"") +
                        ", expected \"victor-learned-reward\" (train-reward) or \"victor-mpe\" (experiment)");
   const bool mpe_only = format == "victor-mpe";
-  if (mpe_only && args.get("--hold-margin"))
-    throw cli::usage_error("--hold-margin: '" + model_path.string() + "' is an MPE alone (a victor-mpe checkpoint), " +
-                           "whose stages come from the dataset's ground-truth states; it has no state classifier");
+  // The stages from the model's state classifier, or from the dataset's ground-truth states, as experiment's are
+  // (so a learned reward's loss to its classifier shows); an MPE alone has only the second.
+  const std::string states = args.get("--states").value_or(mpe_only ? "ground-truth" : "classifier");
+  if (states != "classifier" && states != "ground-truth")
+    throw cli::usage_error("option --states expects classifier or ground-truth, got \"" + states + "\"");
+  const auto no_classifier = [&](const std::string& option) {
+    return cli::usage_error(option + ": '" + model_path.string() + "' is an MPE alone (a victor-mpe checkpoint), " +
+                            "whose stages come from the dataset's ground-truth states; it has no state classifier");
+  };
+  if (mpe_only && states == "classifier") throw no_classifier("--states classifier");
+  if (states == "ground-truth" && args.get("--hold-margin"))
+    throw mpe_only ? no_classifier("--hold-margin")
+                   : cli::usage_error("--hold-margin: the stages come from ground-truth states "
+                                      "(--states ground-truth)");
   std::optional<LearnedReward> reward;
   std::optional<MpeCheckpoint> alone;
   if (mpe_only)
@@ -407,14 +419,14 @@ int run(const std::vector<std::string>& argv) {
                           : measure(compose(WellPosedProgress{learned.lambda_m}), learned, schema, val);
   };
   nlohmann::json result;
-  if (reward) {
+  if (states == "classifier") {
     result = measured([&](auto progress) { return reward->reward_model(std::move(progress)); });
     result["state_hold_margins"] = reward->hold_margins;
   } else {
     result = measured([&](auto progress) { return true_state_model(learned, std::move(progress)); });
     result["state_hold_margins"] = nullptr;
-    result["provenance"] = read_provenance(safetensors::open(model_path), model_path);
   }
+  if (mpe_only) result["provenance"] = read_provenance(safetensors::open(model_path), model_path);
   result["calibrated_progress"] = calibrated;
   result["split"] = split;
   std::printf("%s\n", result.dump().c_str());
@@ -427,7 +439,8 @@ int run(const std::vector<std::string>& argv) {
 VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward",
                                       "measure a trained reward model or MPE on the validation split (JSON)",
                                       "--data DIR --model MODEL.safetensors|victor_mpe.safetensors "
-                                      "[--split validation|train] [--hold-margin M] "
+                                      "[--split validation|train] [--states classifier|ground-truth] "
+                                      "[--hold-margin M] "
                                       "[--stickiness S] [--lambda-c C] "
                                       "[--in-order-motions [--advance-progress P [--lapse-progress L]]] "
                                       "[--calibrated-progress X]",
