@@ -1,6 +1,7 @@
-// Choosing among MPEs by cross-video progress concordance (victor/motion/validation.hpp): the pair count on
-// hand-made readings, the scoring of each motion's frames against its own text row with the trainer's context
-// frames (through a scripted model), its errors, and a trained MPE scoring far above an untrained one. And
+// Choosing among MPEs by cross-video progress concordance or progress falls (victor/motion/validation.hpp): the
+// pair count and the deepest fall on hand-made readings, the scoring of each motion's frames against its own text
+// row with the trainer's context frames (through a scripted model), its errors, and a trained MPE's concordance
+// far above an untrained one's. And
 // choosing lambda_m from a model's progress range (victor/motion/lambda_m.hpp) on the same scripted model.
 #include <catch2/catch.hpp>
 
@@ -152,7 +153,50 @@ TEST_CASE("progress_concordance scores each motion's frames against its own text
   CHECK_THROWS_WITH(progress_concordance(ScriptedModel{}, text, single.videos), Catch::Contains("no motion has two videos"));
 }
 
-TEST_CASE("a trained MPE's progress concordance on held-out videos is far above an untrained one's", "[learn][validation]") {
+TEST_CASE("deepest_fall: the largest drop below the best before it as a share of the range", "[learn][validation]") {
+  CHECK(deepest_fall(std::vector<double>{}) == 0.0);
+  CHECK(deepest_fall(std::vector<double>{3, 3, 3}) == 0.0);      // flat: no range
+  CHECK(deepest_fall(std::vector<double>{-9, -5, -2, 0}) == 0.0);  // rising
+  CHECK(deepest_fall(std::vector<double>{0, 10, 2, 8, 12}) == Approx(8.0 / 12));  // 10 then 2, range 0..12
+  CHECK(deepest_fall(std::vector<double>{0, 10, 6, 12, 3}) == Approx(9.0 / 12));  // the later, deeper drop
+  CHECK(deepest_fall(std::vector<double>{5, 1}) == 1.0);  // falling throughout: the best, then the worst
+  // A share of the range: invariant to the affine reading of WellPosedProgress.
+  const std::vector<double> d{-30, -12, -20, -4};
+  std::vector<double> progress;
+  for (double x : d) progress.push_back(WellPosedProgress{36}(float(x)));
+  CHECK(deepest_fall(progress) == Approx(deepest_fall(d)).epsilon(1e-6));
+  CHECK_THROWS_WITH(deepest_fall(std::vector<double>{1, std::nan("")}), Catch::Contains("NaN"));
+}
+
+TEST_CASE("progress_falls scores each motion's videos against its own text row", "[learn][validation]") {
+  // Text rows: motion 0 at 100, motion 1 at 0, motion 2 at 50, l^n at 200; S is -|p - row|.
+  Matrix text(4, 1);
+  text << 100, 0, 50, 200;
+  ScriptedVideos s;
+  s.add(0, {10, 40, 90});      // rises to its row: no fall
+  s.add(0, {10, 90, 50, 100});  // S -90, -10, -50, 0: a fall of 40 over a range of 90
+  s.add(1, {10, 40, 90});      // moves away from its row throughout: a fall of the whole range
+  s.add(arbitrary_motion, {200, 0, 200});  // skipped
+  for (std::size_t lag : {0, 2}) {
+    INFO("context lag " << lag);
+    const ProgressFalls f = progress_falls(ScriptedModel{lag}, text, s.videos);
+    REQUIRE(f.per_motion.size() == 3);
+    CHECK(f.per_motion[0] == Approx(40.0 / 90 / 2));
+    CHECK(f.per_motion[1] == 1.0);
+    CHECK(f.per_motion[2] == -1.0);  // no video
+    CHECK(f.mean == Approx((40.0 / 90 / 2 + 1) / 2));
+  }
+  s.add(7, {1, 2, 3});
+  CHECK_THROWS_WITH(progress_falls(ScriptedModel{}, text, s.videos),
+                    Catch::Contains("video 4 has motion 7") && Catch::Contains("0..2"));
+  ScriptedVideos arbitrary_only;
+  arbitrary_only.add(arbitrary_motion, {1, 2});
+  CHECK_THROWS_WITH(progress_falls(ScriptedModel{}, text, arbitrary_only.videos),
+                    Catch::Contains("progress_falls: no motion video to score"));
+}
+
+TEST_CASE("a trained MPE's progress on held-out videos ranks better and falls less than an untrained one's",
+          "[learn][validation]") {
   using Model = MotionProgressModel<PixelEncoder<float>>;
   const test::SyntheticVideos train(1, 24, 16), held_out(2, 6, 0);
   const HashTextEncoder text{.width = 16};
@@ -162,16 +206,21 @@ TEST_CASE("a trained MPE's progress concordance on held-out videos is far above 
     return Model(PixelEncoder<float>({.input = 16, .hidden = {64}, .dim = 32}, rng), text.dim(), {.hidden = {32}}, rng);
   };
   const double untrained = progress_concordance(model(10), table, held_out.motion).mean;
-  double trained = 0;
-  for (std::uint64_t attempt = 0; attempt < 3 && trained < 0.8; ++attempt) {  // bounded retries
+  const double untrained_falls = progress_falls(model(10), table, held_out.motion).mean;
+  double trained = 0, trained_falls = 1;
+  for (std::uint64_t attempt = 0; attempt < 3 && (trained < 0.8 || trained_falls > 0.5 * untrained_falls);
+       ++attempt) {  // bounded retries
     Model m = model(10 + attempt);
     MpeTrainer trainer(m, table, {.steps = test::scaled_steps(240), .motion_videos = 16, .arbitrary_videos = 4,
                                   .adam = {.lr = 3e-3}, .weights = {}, .seed = attempt});
     trainer.train(train.motion, train.arbitrary);
     trained = progress_concordance(m, table, held_out.motion).mean;
+    trained_falls = progress_falls(m, table, held_out.motion).mean;
   }
   CHECK(trained >= 0.8);
   CHECK(untrained < 0.7);
+  INFO("progress falls: trained " << trained_falls << ", untrained " << untrained_falls);
+  CHECK(trained_falls <= 0.5 * untrained_falls);
 }
 
 TEST_CASE("choose_lambda_m: the largest mean distance to the motion's text at its videos' first frames", "[learn][validation]") {

@@ -219,6 +219,9 @@ TEST_CASE("the experiment command rejects bad command lines", "[experiment]") {
            {"--escape-episodes -1", "--escape-episodes expects"},
            {"--expert-demonstrations -1", "--expert-demonstrations expects"},
            {"--mpe-candidates 0", "--mpe-candidates expects a number in [1, 64], got \"0\""},
+           {"--mpe-candidates 3 --mpe-score best", "--mpe-score expects concordance or falls, got \"best\""},
+           {"--mpe-score falls", "--mpe-score chooses among --mpe-candidates K (K >= 2)"},
+           {"--mpe-candidates 3 --mpe-ensemble --mpe-score falls", "is not for --mpe-ensemble"},
            {"--shaping-gamma 0.3", "--shaping-gamma expects a number in [0.5, 1], got \"0.3\""},
            {"--progress-contrast -1", "--progress-contrast expects"},
            {"--neighbour-negatives 1.5", "--neighbour-negatives expects a number in [0, 1], got \"1.5\""},
@@ -375,12 +378,19 @@ TEST_CASE("experiment and demo accept and check every shared option", "[experime
   CHECK(o.zoo.mpe.train.seed == 5);
 }
 
-// MpeSettings::candidates: every candidate is scored on the held-out motion videos and `victor` keeps the best.
-TEST_CASE("the zoo keeps the MPE candidate of highest progress concordance", "[experiment]") {
+// MpeSettings::candidates: every candidate is scored on the held-out motion videos and `victor` keeps the best
+// by MpeSettings::candidate_score: the highest concordance, or the lowest progress falls.
+TEST_CASE("the zoo keeps the MPE candidate of highest progress concordance or lowest falls", "[experiment]") {
   rl::ZooSettings s = tiny_zoo();
-  for (int candidates : {1, 3}) {
-    INFO(candidates << " candidates");
+  std::vector<double> logged_concordance, logged_falls;  // of the 3 candidates, as first scored
+  for (const auto& [candidates, by] : std::vector<std::pair<int, rl::CandidateScore>>{
+           {1, rl::CandidateScore::concordance},
+           {3, rl::CandidateScore::concordance},
+           {3, rl::CandidateScore::falls}}) {
+    const bool by_falls = by == rl::CandidateScore::falls;
+    INFO(candidates << " candidates, by " << (by_falls ? "falls" : "concordance"));
     s.mpe.candidates = candidates;
+    s.mpe.candidate_score = by;
     std::ostringstream log;
     const rl::RewardZoo zoo(s, {"victor"}, &log);
     CHECK(zoo.make("victor", 0)->needs_frames());
@@ -388,27 +398,42 @@ TEST_CASE("the zoo keeps the MPE candidate of highest progress concordance", "[e
     const auto line = text.find("progress concordance on held-out motion videos: ");
     REQUIRE(line != std::string::npos);
     std::istringstream in(text.substr(text.find(": ", line) + 2));
-    std::vector<double> score;
+    std::vector<double> concordance, falls;
     std::vector<std::uint64_t> seed;
-    double c = 0, lambda_m = 0;
+    double c = 0, f = 0, lambda_m = 0;
     std::uint64_t sd = 0;
-    std::string open, comma, name, close;
-    while (in >> c >> open >> sd >> comma >> name >> lambda_m >> close) {  // "0.512 (seed 7, lambda_m 10.61), ..."
-      score.push_back(c);
+    std::string comma, falls_name, open, comma2, name, close;
+    // "0.512, falls 0.123 (seed 7, lambda_m 10.61); ..."
+    while (in >> c >> comma >> falls_name >> f >> open >> sd >> comma2 >> name >> lambda_m >> close) {
+      concordance.push_back(c);
+      falls.push_back(f);
       seed.push_back(sd);
       CHECK(c >= 0);
       CHECK(c <= 1);
+      CHECK(falls_name == "falls");
+      CHECK(f >= 0);
+      CHECK(f <= 1);
       CHECK(name == "lambda_m");
       CHECK(lambda_m > 0);  // chosen from each candidate's progress range
-      if (close.back() != ',') break;
+      if (close.back() != ';') break;
     }
-    REQUIRE(score.size() == std::size_t(candidates));
+    REQUIRE(concordance.size() == std::size_t(candidates));
     CHECK(seed[0] == 7);  // the first candidate trains from train.seed itself
     CHECK(std::set<std::uint64_t>(seed.begin(), seed.end()).size() == seed.size());
-    const auto best = std::size_t(std::max_element(score.begin(), score.end()) - score.begin());
+    const auto best = std::size_t(by_falls ? std::min_element(falls.begin(), falls.end()) - falls.begin()
+                                           : std::max_element(concordance.begin(), concordance.end()) -
+                                                 concordance.begin());
     const auto kept = text.find("keeping candidate ");
-    if (candidates == 1) CHECK(kept == std::string::npos);
-    else CHECK(text.substr(kept + 18, 1) == std::to_string(best + 1));
+    if (candidates == 1) {
+      CHECK(kept == std::string::npos);
+      continue;
+    }
+    REQUIRE(kept != std::string::npos);
+    CHECK(text.substr(kept + 18, text.find('\n', kept) - kept - 18) ==
+          std::to_string(best + 1) + " by its " + (by_falls ? "falls" : "concordance"));
+    if (logged_falls.empty()) logged_concordance = concordance, logged_falls = falls;
+    CHECK(concordance == logged_concordance);  // the score chooses; it does not change what is trained
+    CHECK(falls == logged_falls);
   }
 }
 
@@ -460,6 +485,8 @@ TEST_CASE("the zoo saves the MPE victor reads as a checkpoint that gives the sam
   CHECK(provenance["progress_range_videos"] == "training");
   CHECK(double(provenance["concordance"]) >= 0);
   CHECK(double(provenance["concordance"]) <= 1);
+  CHECK(double(provenance["progress_falls"]) >= 0);
+  CHECK(double(provenance["progress_falls"]) <= 1);
   REQUIRE(saved.progress_range);
   const rl::TrainedMpe rebuilt{saved.mpe, *saved.progress_range, saved.lambda_m};
   const int task = tw::task_index("open the box then pick the blue block");

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -16,6 +17,8 @@
 #include "support/toyworld_cli.hpp"
 #include "victor/io/image_io.hpp"
 #include "victor/io/safetensors.hpp"
+#include "victor/motion/text_table.hpp"
+#include "victor/motion/validation.hpp"
 
 namespace fs = std::filesystem;
 
@@ -356,6 +359,65 @@ TEST_CASE("eval-reward reads the motions in order with --in-order-motions", "[to
   refused(eval + model + " --in-order-motions 1", 2, "unknown argument \"1\"");  // a switch takes no value
 }
 
+// eval-reward's "motion_videos": the scores experiment's --mpe-candidates chooses by, on the split's motion videos,
+// as victor/motion/validation.hpp computes them for the same MPE and videos.
+TEST_CASE("eval-reward scores the split's motion videos as experiment scores its MPE candidates", "[toyworld][cli]") {
+  namespace tw = victor::toyworld;
+  const auto schema = victor::schemas::paper_sim();
+  const auto j = evaluated(tiny_learned().model, " --split train")["motion_videos"];
+  const tw::LearnedReward model = tw::LearnedReward::load(tiny_learned().model, *schema);
+  const tw::DatasetReader val(tiny_learned().data, tw::Split::train);
+  const auto videos = tw::episode_videos(val, tw::EpisodeKind::motion, tw::SchemaMap(*schema));
+  REQUIRE_FALSE(videos.empty());
+  const victor::Matrix text = victor::motion_text_table(*schema, model.text);
+  const auto falls = victor::progress_falls(model.mpe, text, videos);
+  const auto concordance = victor::progress_concordance(model.mpe, text, videos);
+  for (const auto& [key, per_motion, mean] :
+       {std::tuple{"progress_falls", falls.per_motion, falls.mean},
+        std::tuple{"progress_concordance", concordance.per_motion, concordance.mean}}) {
+    INFO(key);
+    CHECK(j[key]["mean"].get<double>() == Approx(mean).epsilon(1e-12));
+    REQUIRE(j[key]["per_motion"].size() == schema->motions.size());
+    for (std::size_t b = 0; b < schema->motions.size(); ++b) {
+      INFO(schema->motions[b]);
+      const auto& got = j[key]["per_motion"][schema->motions[b]];
+      if (per_motion[b] < 0) CHECK(got.is_null());
+      else CHECK(got.get<double>() == Approx(per_motion[b]).epsilon(1e-12));
+    }
+  }
+  CHECK(j["progress_falls"]["mean"].get<double>() >= 0);
+  CHECK(j["progress_falls"]["mean"].get<double>() <= 1);
+  // The tiny validation split holds at most one video of each motion: no pair to rank, so no concordance (null,
+  // not an error), while each video still has its falls.
+  const auto one_each = evaluated(tiny_learned().model, "")["motion_videos"];
+  CHECK(one_each["progress_concordance"]["mean"].is_null());
+  for (const auto& [motion, value] : one_each["progress_concordance"]["per_motion"].items()) CHECK(value.is_null());
+  CHECK(one_each["progress_falls"]["mean"].is_number());
+}
+
+// --curves: phi along the split's task videos, one panel per task that has one, as a PNG; the report is unchanged.
+TEST_CASE("eval-reward --curves draws phi along the task videos as a PNG", "[toyworld][cli]") {
+  const fs::path png = scratch("learn-curves.png");
+  fs::remove(png);
+  const auto drawn = evaluated(tiny_learned().model, " --split train --curves " + png.string());
+  CHECK(drawn == evaluated(tiny_learned().model, " --split train"));
+  const victor::Image figure = victor::io::load_image(png);
+  const std::size_t tasks = drawn["potential_spearman_per_task"].size();
+  REQUIRE(tasks >= 4);
+  CHECK(figure.width == 3 * 560);  // three panels a row
+  CHECK(figure.height > int((tasks + 2) / 3) * 380);  // and a title above them
+  CHECK(figure.height < int((tasks + 2) / 3 + 1) * 380);
+  std::size_t ink = 0;
+  for (std::size_t i = 0; i < figure.pixels.size(); i += 3)
+    ink += figure.pixels[i] < 200 || figure.pixels[i + 1] < 200 || figure.pixels[i + 2] < 200;
+  const double share = double(ink) / double(figure.width * figure.height);
+  CHECK(share > 0.02);  // axes, text and curves
+  CHECK(share < 0.6);   // on a white ground
+  refused(eval_command() + tiny_learned().model.string() + " --curves " + scratch("no-folder").string() + "/phi.png",
+          1, "--curves " + scratch("no-folder").string() + "/phi.png: no folder '" + scratch("no-folder").string() +
+                 "' to write it in");
+}
+
 // The MPE alone (experiment's victor_mpe.safetensors), here the tiny learned reward's: eval-reward reads its stages
 // from the dataset's ground-truth states, so the state metrics are null, while the metrics of the MPE itself
 // (motion among each stage's candidates, confidence, progress along the range) are those of the learned reward,
@@ -364,8 +426,8 @@ TEST_CASE("eval-reward measures an MPE alone or a learned reward with the datase
           "[toyworld][cli]") {
   namespace tw = victor::toyworld;
   const fs::path alone = scratch("learn-mpe-alone.safetensors");
-  tw::MpeCheckpoint(tw::LearnedReward::load(tiny_learned().model, *victor::schemas::paper_sim()))
-      .save(alone, {{"command", "victor-toyworld experiment --seed 5"}});
+  tw::LearnedReward::load(tiny_learned().model, *victor::schemas::paper_sim())
+      .save_mpe(alone, {{"command", "victor-toyworld experiment --seed 5"}});
   const auto j = evaluated(alone, ""), whole = evaluated(tiny_learned().model, "");
   CHECK(j["states"] == "ground-truth");
   CHECK(whole["states"] == "classifier");
@@ -386,9 +448,8 @@ TEST_CASE("eval-reward measures an MPE alone or a learned reward with the datase
   CHECK(j["misordered_stage_advances"] == 0);
   const auto ranged = evaluated(planted_model("learn-mpe-ranged-source.safetensors", 20, 5), "");
   const fs::path ranged_alone = scratch("learn-mpe-ranged.safetensors");
-  tw::MpeCheckpoint(tw::LearnedReward::load(scratch("learn-mpe-ranged-source.safetensors"),
-                                            *victor::schemas::paper_sim()))
-      .save(ranged_alone);
+  tw::LearnedReward::load(scratch("learn-mpe-ranged-source.safetensors"), *victor::schemas::paper_sim())
+      .save_mpe(ranged_alone);
   CHECK(evaluated(ranged_alone, "")["progress_reached_in_tasks"] == ranged["progress_reached_in_tasks"]);
   CHECK(evaluated(ranged_alone, "")["provenance"] == nlohmann::json::object());
 

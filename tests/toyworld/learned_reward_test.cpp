@@ -155,7 +155,7 @@ TEST_CASE("an MPE checkpoint keeps the MPE and its reading and is told apart fro
   alone.progress_range = ProgressRange{std::vector<double>(motions, 20.0), std::vector<double>(motions, 5.0),
                                        std::vector<int>(motions, 4)};
   const auto path = scratch("mpe.safetensors");
-  alone.save(path, {{"command", "victor-toyworld experiment --seed 2"}, {"concordance", 0.75}});
+  alone.save_mpe(path, {{"command", "victor-toyworld experiment --seed 2"}, {"concordance", 0.75}});
   const tw::MpeCheckpoint back = tw::MpeCheckpoint::load(path, *schema);
   CHECK(back.lambda_m == 9.5f);
   REQUIRE(back.progress_range);

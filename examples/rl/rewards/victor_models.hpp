@@ -65,6 +65,8 @@ inline MpeTrainConfig victor_training() {
   return t;
 }
 
+enum class CandidateScore { concordance, falls };
+
 struct MpeSettings {
   ConvEncoderConfig encoder = tw::LearnedRewardSettings{}.encoder;
   MpeHeadConfig heads = single_frame_heads();
@@ -86,6 +88,12 @@ struct MpeSettings {
   // of mean success over 4 short tasks (9 PPO seeds each) by -0.43, -0.25, 0, +0.28 and +0.62 on 5 video sets,
   // a mean of +0.04 against a standard error of about 0.2 (issue 5's notes).
   int candidates = 1;
+  // What `victor` keeps the candidate by, on the held-out motion videos: the highest progress concordance, or the
+  // lowest progress falls (validation.hpp). Concordance by default, the score the notes above measured. By falls,
+  // of 3 on video set 2 (whose two better candidates tie on concordance, .890) the 11-task success sum (3 PPO
+  // seeds) was 3.58 against candidate 0's 2.95, about one standard error; its reach fell, .14 against .42, though
+  // its phi rose more steadily along the reach's task videos (issue 5's notes).
+  CandidateScore candidate_score = CandidateScore::concordance;
   // Instead of keeping one candidate, `victor` averages the potentials of all of them (MeanReward). Off: with 3,
   // the 4-task success sum (9 PPO seeds) was 1.71 and 1.22 on 2 video sets, against 2.09 and 0.95 for candidate 0
   // alone, at 3 times the MPE cost (issue 5's notes). With the anchor at weight 4, 3 candidates' progress still
@@ -145,6 +153,7 @@ struct TrainedMpe {
   float lambda_m = 36;
   std::uint64_t seed = 0;    // MpeTrainConfig::seed
   double concordance = -1;   // progress_concordance on the validation videos; -1 when not measured
+  double falls = -1;         // progress_falls on them; -1 when not measured
 };
 
 // The toy task's knowledge from the offline decomposer over the paper-sim schema (§4.1).
@@ -180,6 +189,7 @@ inline TrainedMpe train_victor(MpeSettings s, int candidate, const VideoSet& mot
   s.train.seed = candidate_seed(s, candidate);
   TrainedMpe mpe = train_mpe(s, text, motions, arbitrary, stage_rivals(*schema), stage_neighbours(*schema));
   mpe.concordance = progress_concordance(mpe.model, text, validation.videos).mean;
+  mpe.falls = progress_falls(mpe.model, text, validation.videos).mean;
   if (s.held_out_range)
     mpe.range = measure_progress_range(mpe.model, text, std::span<const TrainingVideo>(validation.videos));
   return mpe;

@@ -155,7 +155,7 @@ class RewardZoo {
 
   // Writes the MPE `victor` and its ablations read as a victor-mpe checkpoint eval-reward measures,
   // DIR/victor_mpe.safetensors (with MpeSettings::ensemble, victor_mpe_K.safetensors for each candidate K), with
-  // `provenance` and the MPE's seed, concordance and range in its provenance. None without a trained `victor`.
+  // `provenance` and the MPE's seed, concordance, falls and range in its provenance. None without a trained `victor`.
   std::vector<std::filesystem::path> save_victor_mpes(const std::filesystem::path& dir,
                                                       nlohmann::json provenance) const {
     std::vector<std::filesystem::path> written;
@@ -166,10 +166,11 @@ class RewardZoo {
       c.progress_range = t.range;
       provenance["mpe_seed"] = t.seed;
       provenance["concordance"] = t.concordance;
+      provenance["progress_falls"] = t.falls;
       provenance["progress_range_videos"] = settings_.mpe.held_out_range ? "held-out" : "training";
       const std::string suffix = victor_.size() > 1 ? "_" + std::to_string(k + 1) : "";
       written.push_back(dir / ("victor_mpe" + suffix + ".safetensors"));
-      c.save(written.back(), provenance);
+      c.save_mpe(written.back(), provenance);
     }
     return written;
   }
@@ -237,22 +238,29 @@ class RewardZoo {
     if (victor_.empty()) throw untrained(name);
     return victor_;
   }
-  // `victor` keeps the candidate of highest progress concordance (the first among equals), or all of them to
+  // `victor` keeps the candidate of best MpeSettings::candidate_score (the first among equals), or all of them to
   // average with MpeSettings::ensemble.
   void keep(std::vector<std::optional<TrainedMpe>>& victors, std::ostream* log) {
+    const bool by_falls = settings_.mpe.candidate_score == CandidateScore::falls;
+    auto better = [&](const TrainedMpe& a, const TrainedMpe& b) {
+      return by_falls ? a.falls < b.falls : a.concordance > b.concordance;
+    };
     std::size_t best = 0;
     std::string scores;
     for (std::size_t k = 0; k < victors.size(); ++k) {
-      if (victors[k]->concordance > victors[best]->concordance) best = k;
-      char score[96];
-      std::snprintf(score, sizeof score, "%s%.3f (seed %llu, lambda_m %.2f)", k ? ", " : "", victors[k]->concordance,
-                    static_cast<unsigned long long>(victors[k]->seed), double(victors[k]->lambda_m));
+      if (better(*victors[k], *victors[best])) best = k;
+      char score[128];
+      std::snprintf(score, sizeof score, "%s%.3f, falls %.3f (seed %llu, lambda_m %.2f)", k ? "; " : "",
+                    victors[k]->concordance, victors[k]->falls, static_cast<unsigned long long>(victors[k]->seed),
+                    double(victors[k]->lambda_m));
       scores += score;
     }
     const bool all = settings_.mpe.ensemble && victors.size() > 1;
     say(log, "victor MPE progress concordance on held-out motion videos: " + scores +
                  (all ? "; averaging the potentials of all " + std::to_string(victors.size()) + " candidates"
-                      : victors.size() > 1 ? "; keeping candidate " + std::to_string(best + 1) : ""));
+                  : victors.size() > 1 ? "; keeping candidate " + std::to_string(best + 1) + " by its " +
+                                             (by_falls ? "falls" : "concordance")
+                                       : ""));
     for (std::size_t k = 0; k < victors.size(); ++k)
       if (all || k == best) victor_.push_back(std::move(*victors[k]));
   }

@@ -2,7 +2,9 @@
 // prints one JSON object: motion accuracy among each stage's candidates (as deployed, and the paper's per-frame
 // argmax), object-state accuracy, the Spearman correlation of phi with time on successful task videos, and how
 // often misordered videos advanced the stage; and how far along its stored range each motion is read in the
-// task videos. --calibrated-progress E reads progress as experiment's option of that name does
+// task videos; and on its motion videos, the two scores experiment's --mpe-candidates chooses an MPE by
+// (progress concordance and falls). --curves PNG also draws phi along the task videos, a panel per task.
+// --calibrated-progress E reads progress as experiment's option of that name does
 // (CalibratedProgress on the checkpoint's progress range), so phi's correlation can be compared. The model is
 // train-reward's (its stages from its object-state classifier) or the MPE an experiment's `victor` reward read
 // (a victor-mpe checkpoint: its stages from the dataset's ground-truth states, as in the experiment, §5.1);
@@ -22,8 +24,11 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "learned_reward.hpp"
+#include "plot/line_chart.hpp"
 #include "tasks.hpp"
 #include "victor/knowledge/decomposer.hpp"
+#include "victor/motion/text_table.hpp"
+#include "victor/motion/validation.hpp"
 #include "victor/stage/ground_truth_states.hpp"
 
 namespace victor::toyworld {
@@ -170,9 +175,57 @@ nlohmann::json progress_reached(const Evaluator& evaluator, const std::optional<
 
 // Every metric of the reward model `model` built from `learned`, on the split `val`; the state metrics are null
 // for a model reading ground-truth states.
+// The two scores experiment's --mpe-candidates chooses an MPE by (validation.hpp), on the split's motion videos:
+// each motion's value (null where it has none) and their mean (null when no motion has one).
+nlohmann::json motion_video_scores(const MpeCheckpoint& learned, const Schema& schema, const DatasetReader& val) {
+  const SchemaMap map(schema);
+  const std::vector<TrainingVideo> videos = episode_videos(val, EpisodeKind::motion, map);
+  const Matrix text = motion_text_table(schema, learned.text);
+  const auto scored = [&](const std::vector<double>& per_motion) {
+    nlohmann::json out = {{"mean", nullptr}, {"per_motion", nlohmann::json::object()}};
+    double sum = 0;
+    int counted = 0;
+    for (std::size_t b = 0; b < per_motion.size(); ++b) {
+      const bool has = per_motion[b] >= 0;
+      out["per_motion"][schema.motions[b]] = has ? nlohmann::json(per_motion[b]) : nlohmann::json();
+      if (has) sum += per_motion[b], ++counted;
+    }
+    if (counted) out["mean"] = sum / counted;
+    return out;
+  };
+  std::vector<double> concordance(schema.motions.size(), -1.0), falls(schema.motions.size(), -1.0);
+  std::vector<int> of_motion(schema.motions.size());
+  for (const auto& v : videos) ++of_motion[std::size_t(v.motion)];
+  if (!videos.empty()) falls = progress_falls(learned.mpe, text, videos).per_motion;
+  if (std::any_of(of_motion.begin(), of_motion.end(), [](int n) { return n >= 2; }))  // a pair to compare
+    concordance = progress_concordance(learned.mpe, text, videos).per_motion;
+  return {{"progress_concordance", scored(concordance)}, {"progress_falls", scored(falls)}};
+}
+
+// phi along each task video, by task (the --curves figure).
+using PotentialCurves = std::vector<std::vector<std::vector<double>>>;
+
+// One panel per task of `curves` that has a video: phi against the frame along its first videos (as many as the
+// palette has colours), so a fall or a plateau shows where it is, which phi's Spearman with time only summarises.
+void write_curves(const std::filesystem::path& png, const PotentialCurves& curves, const std::string& title) {
+  rl::plot::Figure figure{title, {}, 3, 560, 380};
+  for (std::size_t t = 0; t < curves.size(); ++t) {
+    if (curves[t].empty()) continue;
+    rl::plot::Chart chart{std::string(task_names[t]), "frame", "phi", {}, 0.0, {}, {}, {}, false};
+    for (std::size_t v = 0; v < std::min(curves[t].size(), rl::plot::palette_size); ++v) {
+      rl::plot::Series line{"video " + std::to_string(v + 1), {}, curves[t][v], {}, {}, false};
+      for (std::size_t i = 0; i < line.y.size(); ++i) line.x.push_back(double(i));
+      chart.series.push_back(std::move(line));
+    }
+    figure.charts.push_back(std::move(chart));
+  }
+  if (figure.charts.empty()) throw format_error("--curves: the split has no task videos to draw");
+  rl::plot::write_figure_png(png.string(), figure);
+}
+
 template <class Model>
 nlohmann::json measure(const Model& model, const MpeCheckpoint& learned, const std::shared_ptr<const Schema>& schema,
-                       const DatasetReader& val) {
+                       const DatasetReader& val, PotentialCurves* curves) {
   const SchemaMap map(*schema);
   constexpr bool true_states = reads_true_states<Model>;
 
@@ -275,6 +328,7 @@ nlohmann::json measure(const Model& model, const MpeCheckpoint& learned, const s
     }
     rho.push_back(spearman_with_time(phi));
     task_rho[std::size_t(task)].push_back(rho.back());
+    if (curves) (*curves)[std::size_t(task)].push_back(std::move(phi));
   }
   for (std::size_t t = 0; t < task_names.size(); ++t)
     if (!task_rho[t].empty()) per_task[std::string(task_names[t])] = median(task_rho[t]);
@@ -345,7 +399,8 @@ nlohmann::json measure(const Model& model, const MpeCheckpoint& learned, const s
       {"lambda_m", learned.lambda_m},
       {"progress_range", range},
       {"progress_reached_in_tasks",
-       progress_reached(evaluator, learned.progress_range, schema, val, learned.advance_progress)}};
+       progress_reached(evaluator, learned.progress_range, schema, val, learned.advance_progress)},
+      {"motion_videos", motion_video_scores(learned, *schema, val)}};
 }
 
 // A victor-mpe checkpoint's reward model: stages from the observations' ground-truth states, as experiment's.
@@ -362,13 +417,14 @@ void check_frames(const DatasetReader& val, const MpeCheckpoint& learned, const 
   if (val.width() != e.input || val.height() != e.height())
     throw format_error("dataset '" + data.string() + "': frames are " + std::to_string(val.width()) + "x" +
                        std::to_string(val.height()) + ", but the MPE of '" + model.string() + "' reads " +
-                       std::to_string(e.input) + "x" + std::to_string(e.height()) + " frames (make-dataset --size " +
+                       frame_size(e) + " frames (make-dataset --size " +
                        std::to_string(e.input) + " --views " + std::to_string(e.height() / e.input) + ")");
 }
 
 int run(const std::vector<std::string>& argv) {
   const cli::Args args(argv,
-                       {"--data", "--model", "--split", "--states", "--hold-margin", "--stickiness", "--lambda-c",
+                       {"--data", "--model", "--split", "--states", "--curves", "--hold-margin", "--stickiness",
+                        "--lambda-c",
                         "--calibrated-progress", "--advance-progress", "--lapse-progress"},
                        {"--in-order-motions"});
   const std::filesystem::path data_dir = args.required("--data"), model_path = args.required("--model");
@@ -376,11 +432,12 @@ int run(const std::vector<std::string>& argv) {
   if (split != "validation" && split != "train")
     throw cli::usage_error("option --split expects validation or train, got \"" + split + "\"");
   const auto schema = schemas::paper_sim();
-  const std::string format = checkpoint_format(safetensors::open(model_path));
+  const auto file = safetensors::open(model_path);
+  const std::string format = checkpoint_format(file);
   if (format != "victor-learned-reward" && format != "victor-mpe")
-    throw format_error("checkpoint '" + model_path.string() + "': metadata 'format' is " +
-                       (format.empty() ? std::string("missing") : "\"" + format + "\"") +
-                       ", expected \"victor-learned-reward\" (train-reward) or \"victor-mpe\" (experiment)");
+    throw format_error("checkpoint '" + model_path.string() + "': " +
+                       format_mismatch(format,
+                                       "\"victor-learned-reward\" (train-reward) or \"victor-mpe\" (experiment)"));
   const bool mpe_only = format == "victor-mpe";
   // The stages from the model's state classifier, or from the dataset's ground-truth states, as experiment's are
   // (so a learned reward's loss to its classifier shows); an MPE alone has only the second.
@@ -399,9 +456,9 @@ int run(const std::vector<std::string>& argv) {
   std::optional<LearnedReward> reward;
   std::optional<MpeCheckpoint> alone;
   if (mpe_only)
-    alone = MpeCheckpoint::load(model_path, *schema);
+    alone = MpeCheckpoint::load(file, model_path, *schema);
   else
-    reward = LearnedReward::load(model_path, *schema);
+    reward = LearnedReward::load(file, model_path, *schema);
   MpeCheckpoint& learned = mpe_only ? *alone : *reward;
   if (reward && args.get("--hold-margin"))
     reward->hold_margins.assign(reward->hold_margins.size(), args.number<float>("--hold-margin", 0.f, 0.f, 1e6f));
@@ -414,9 +471,18 @@ int run(const std::vector<std::string>& argv) {
   check_frames(val, learned, data_dir, model_path);
   // 0: the paper's WellPosedProgress{lambda_m}; in (0, 1]: each motion read on its own range, this at its mean end.
   const double calibrated = args.number("--calibrated-progress", 0.0, 0.0, 1.0);
+  const auto curves_png = args.get("--curves");
+  if (curves_png) {  // refused before the measurement rather than after it
+    const auto folder = std::filesystem::path(*curves_png).parent_path();
+    if (!folder.empty() && !std::filesystem::is_directory(folder))
+      throw io_error("--curves " + *curves_png + ": no folder '" + folder.string() + "' to write it in");
+  }
+  PotentialCurves curves(task_names.size());
+  PotentialCurves* drawn = curves_png ? &curves : nullptr;
   const auto measured = [&](auto compose) {
-    return calibrated > 0 ? measure(compose(learned.calibrated_progress(float(calibrated))), learned, schema, val)
-                          : measure(compose(WellPosedProgress{learned.lambda_m}), learned, schema, val);
+    return calibrated > 0
+               ? measure(compose(learned.calibrated_progress(float(calibrated))), learned, schema, val, drawn)
+               : measure(compose(WellPosedProgress{learned.lambda_m}), learned, schema, val, drawn);
   };
   nlohmann::json result;
   if (states == "classifier") {
@@ -426,9 +492,13 @@ int run(const std::vector<std::string>& argv) {
     result = measured([&](auto progress) { return true_state_model(learned, std::move(progress)); });
     result["state_hold_margins"] = nullptr;
   }
-  if (mpe_only) result["provenance"] = read_provenance(safetensors::open(model_path), model_path);
+  if (mpe_only) result["provenance"] = read_provenance(file, model_path);
   result["calibrated_progress"] = calibrated;
   result["split"] = split;
+  if (curves_png)
+    write_curves(*curves_png, curves,
+                 "phi along the " + split + " task videos of " + data_dir.filename().string() + ": " +
+                     model_path.filename().string() + " (" + states + " states)");
   std::printf("%s\n", result.dump().c_str());
   return 0;
 }
@@ -440,7 +510,7 @@ VICTOR_TOYWORLD_COMMAND(eval_reward, {"eval-reward",
                                       "measure a trained reward model or MPE on the validation split (JSON)",
                                       "--data DIR --model MODEL.safetensors|victor_mpe.safetensors "
                                       "[--split validation|train] [--states classifier|ground-truth] "
-                                      "[--hold-margin M] "
+                                      "[--curves PHI.png] [--hold-margin M] "
                                       "[--stickiness S] [--lambda-c C] "
                                       "[--in-order-motions [--advance-progress P [--lapse-progress L]]] "
                                       "[--calibrated-progress X]",

@@ -22,13 +22,13 @@ struct ExperimentOptions {
 // The shared options and switches that experiment_options reads, and their usage. A command parses its own
 // options joined with these (shared_options), so that none can be missing from one command's list. The number of
 // task videos (--per-task) is experiment's own: demo trains no reward on task videos, so it refuses the option.
-inline constexpr std::array<std::string_view, 34> shared_option_names = {
+inline constexpr std::array<std::string_view, 35> shared_option_names = {
     "--steps-scale",       "--threads",           "--envs",               "--eval-episodes", "--escape-episodes",
     "--expert-demonstrations",
     "--ppo-lr",            "--ppo-entropy",       "--ppo-entropy-final",  "--ppo-epochs",    "--ppo-rollout",
     "--ppo-minibatch",     "--ppo-gae-lambda",    "--ppo-obs-norm",       "--per-motion",    "--handover-starts",
     "--decoys",            "--reward-steps",
-    "--mpe-candidates",    "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
+    "--mpe-candidates",    "--mpe-score",         "--shaping-gamma",     "--progress-contrast", "--calibrated-progress",
     "--calibrated-motions", "--advance-progress", "--lapse-progress", "--frame-size", "--views", "--context-lag",
     "--anchor", "--progress-ema", "--lambda-m", "--success-bonus", "--neighbour-negatives", "--seed"};
 inline constexpr std::array<std::string_view, 9> shared_switch_names = {
@@ -40,7 +40,8 @@ inline constexpr std::string_view shared_options_usage =
     "[--ppo-entropy X [--ppo-entropy-final X]] [--ppo-epochs N] [--ppo-rollout N] [--ppo-minibatch N] "
     "[--ppo-obs-norm 0|1] [--ppo-gae-lambda X] [--success-bonus B] "
     "[--per-motion N] [--handover-starts Q] [--skip-start-frame] [--decoys N] [--reward-steps N] "
-    "[--mpe-candidates K [--mpe-ensemble]] [--shaping-gamma G] [--progress-contrast W] [--neighbour-negatives Q] "
+    "[--mpe-candidates K [--mpe-score concordance|falls] [--mpe-ensemble]] [--shaping-gamma G] "
+    "[--progress-contrast W] [--neighbour-negatives Q] "
     "[--anchor W [--anchor-to-go | --anchor-elapsed]] "
     "[--lambda-m L] [--calibrated-progress E [--calibrated-motions \"MOTION,...\"]] "
     "[--in-order-motions [--advance-progress P [--lapse-progress L]]] [--held-out-range] "
@@ -89,6 +90,14 @@ inline ExperimentOptions experiment_options(const toyworld::cli::Args& a) {
   o.zoo.mpe.train.steps = o.zoo.liv.steps = o.zoo.lorel.steps = steps;
   o.zoo.mpe.candidates = a.number("--mpe-candidates", o.zoo.mpe.candidates, 1, 64);
   o.zoo.mpe.ensemble = a.flag("--mpe-ensemble");
+  if (const auto score = a.get("--mpe-score")) {
+    if (*score != "concordance" && *score != "falls")
+      throw toyworld::cli::usage_error("--mpe-score expects concordance or falls, got \"" + *score + "\"");
+    if (o.zoo.mpe.candidates < 2 || o.zoo.mpe.ensemble)
+      throw toyworld::cli::usage_error("--mpe-score chooses among --mpe-candidates K (K >= 2) and is not for "
+                                       "--mpe-ensemble, which keeps them all");
+    o.zoo.mpe.candidate_score = *score == "falls" ? CandidateScore::falls : CandidateScore::concordance;
+  }
   o.zoo.shaping_gamma = float(a.number("--shaping-gamma", double(o.zoo.shaping_gamma), 0.5, 1.0));
   auto& weights = o.zoo.mpe.train.weights;
   weights.progress_contrast = a.number("--progress-contrast", weights.progress_contrast, 0.0, 1000.0);

@@ -170,11 +170,22 @@ inline std::string checkpoint_format(const safetensors::File& f) {
   return it == f.metadata().end() ? std::string() : it->second;
 }
 
+// What a checkpoint's metadata 'format' holds and what was expected there, for the refusal of a file of another.
+inline std::string format_mismatch(const std::string& got, const std::string& expected) {
+  return "metadata 'format' is " + (got.empty() ? std::string("missing") : "\"" + got + "\"") + ", expected " +
+         expected;
+}
+
 inline void expect_format(const safetensors::File& f, const std::filesystem::path& path, const std::string& format,
                           const std::string& what) {
   if (const std::string got = checkpoint_format(f); got != format)
-    throw format_error("checkpoint '" + path.string() + "': not " + what + " (metadata 'format' is " +
-                       (got.empty() ? std::string("missing") : "\"" + got + "\"") + ", expected \"" + format + "\")");
+    throw format_error("checkpoint '" + path.string() + "': not " + what + " (" +
+                       format_mismatch(got, "\"" + format + "\"") + ")");
+}
+
+// The frame size an MPE's encoder reads, "WxH" (H is W times the views stacked).
+inline std::string frame_size(const ConvEncoderConfig& e) {
+  return std::to_string(e.input) + "x" + std::to_string(e.height());
 }
 
 // The MPE and what reads it: its text encoder, lambda_m, progress range, motion selection and confidence gate.
@@ -210,8 +221,8 @@ struct MpeCheckpoint {
   // victor::shape_error, naming the motion, when a motion's range is ill-posed (check_progress_range).
   const ProgressRange& range() const {
     if (!progress_range)
-      throw format_error("learned reward: no progress range (a checkpoint older than 'progress_range'); retrain it");
-    check_progress_range(*progress_range, "learned reward: progress range", motion_names);
+      throw format_error("MPE checkpoint: no progress range (a checkpoint older than 'progress_range'); retrain it");
+    check_progress_range(*progress_range, "MPE checkpoint: progress range", motion_names);
     return *progress_range;
   }
 
@@ -239,8 +250,9 @@ struct MpeCheckpoint {
     return out;
   }
 
-  // A "victor-mpe" file; `provenance`, a JSON object, says where the MPE comes from (eval-reward prints it back).
-  void save(const std::filesystem::path& path, const nlohmann::json& provenance = nlohmann::json::object()) {
+  // A "victor-mpe" file of the MPE alone (a LearnedReward's without its state classifier); `provenance`, a JSON
+  // object, says where the MPE comes from (eval-reward prints it back).
+  void save_mpe(const std::filesystem::path& path, const nlohmann::json& provenance = nlohmann::json::object()) {
     safetensors::Writer w;
     w.metadata("format", "victor-mpe");
     w.metadata("provenance", provenance.dump());
@@ -249,7 +261,10 @@ struct MpeCheckpoint {
   }
 
   static MpeCheckpoint load(const std::filesystem::path& path, const Schema& schema) {
-    const auto f = safetensors::open(path);
+    return load(safetensors::open(path), path, schema);
+  }
+  // From `f`, opened from `path`: a caller that also reads its format or provenance opens it once.
+  static MpeCheckpoint load(const safetensors::File& f, const std::filesystem::path& path, const Schema& schema) {
     expect_format(f, path, "victor-mpe", "a victor MPE");
     return read(f, path, schema);
   }
@@ -292,7 +307,9 @@ struct LearnedReward : MpeCheckpoint {
   }
 
   static LearnedReward load(const std::filesystem::path& path, const Schema& schema) {
-    const auto f = safetensors::open(path);
+    return load(safetensors::open(path), path, schema);
+  }
+  static LearnedReward load(const safetensors::File& f, const std::filesystem::path& path, const Schema& schema) {
     expect_format(f, path, "victor-learned-reward", "a victor learned reward model");
     MpeCheckpoint mpe = read(f, path, schema);
     StateClassifier<float> states = read_state_classifier(f, "state.", schema, mpe.text);

@@ -17,7 +17,7 @@ namespace {
 
 // What an MPE's encoder reads, for a refusal: "48x96 frames with keypoints".
 std::string encoder_reading(const ConvEncoderConfig& e) {
-  return std::to_string(e.input) + "x" + std::to_string(e.height()) + " frames " +
+  return frame_size(e) + " frames " +
          (e.keypoints ? "with" : "without") + " keypoints";
 }
 

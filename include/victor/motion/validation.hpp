@@ -1,9 +1,13 @@
 // Choosing among trained Motion Progress Evaluators from videos alone (§4.3 trains them; nothing in the paper
-// says which of several seeds to keep). The score is the cross-video progress concordance on held-out motion
-// videos: for two frames of *different* videos of motion b, does S(p, l^b) rank them by how many steps remain?
-// Within one expert video nearly every MPE's progress rises, so that says little; a policy, though, is rewarded
-// by comparing the states it visits, which start anywhere, as the videos of a random-start motion set do. On the
-// toy world, keeping the best of 3 MPEs by this score did not measurably raise PPO success (issue 5's notes).
+// says which of several seeds to keep). Two scores read S(p, l^b) along held-out motion videos:
+// - the cross-video progress concordance: for two frames of *different* videos of motion b, does S(p, l^b) rank
+//   them by how many steps remain? A policy is rewarded by comparing the states it visits, which start anywhere,
+//   as the videos of a random-start motion set do. On the toy world, keeping the best of 3 MPEs by this score did
+//   not measurably raise PPO success (issue 5's notes).
+// - the progress falls: how far S(p, l^b) drops, along one video, below the best it read before. A fall is a
+//   stretch of the motion where the potential pays the policy to go back (§4.4), which is where PPO's reach
+//   policies stopped on the toy world. Within-video concordance says little, since nearly every MPE's progress
+//   rises overall; the deepest fall is what a policy meets.
 #pragma once
 
 #include <algorithm>
@@ -109,37 +113,95 @@ inline double cross_video_concordance(std::span<const ProgressReading> r) {
   return all.pairs > 0 ? double(all.agree2) / 2.0 / double(all.pairs) : -1.0;
 }
 
-// The concordance of `model` on `videos` (motion videos labelled with text-table rows; arbitrary ones are skipped)
-// against `text` (motion_text_table: one row per motion, l^n last). Frames are scored in the model's own batches,
-// with each frame's motion context (context_frames) as the trainer forms it.
-template <class Model, class S = NegativeL2>
-ProgressConcordance progress_concordance(const Model& model, const Matrix& text, std::span<const TrainingVideo> videos,
-                                         S sim = {}) {
-  using T = typename Model::scalar_type;
-  const int motions = check_motion_labels(text, videos, "progress_concordance");
-  auto readings = std::vector<std::vector<ProgressReading>>(std::size_t(motions));
+struct ProgressFalls {
+  std::vector<double> per_motion;  // per row of the text table but the last (l^n); -1 where the motion has no video
+  double mean = 0;                 // over the motions that have a value
+};
+
+// The deepest drop of `scores` below the best score before it, as a share of their range (highest less lowest):
+// 0 when they never fall (or are all equal), 1 when the best is followed by the worst.
+inline double deepest_fall(std::span<const double> scores) {
+  if (scores.empty()) return 0;
+  double best = scores[0], lowest = scores[0], highest = scores[0], fall = 0;
+  for (double s : scores) {
+    if (std::isnan(s)) throw shape_error("deepest_fall: a score is NaN");
+    best = std::max(best, s);
+    fall = std::max(fall, best - s);
+    lowest = std::min(lowest, s), highest = std::max(highest, s);
+  }
+  return highest > lowest ? fall / (highest - lowest) : 0;
+}
+
+namespace detail {
+
+// Calls read(v, scores) for each motion video `v` of `videos` (arbitrary ones are skipped) with S(p, l^b) of
+// its frames in order, scored in the model's own batches, each frame with its motion context (context_frames) as
+// the trainer forms it.
+template <class Model, class S, class Read>
+void read_motion_progress(const Model& model, const Matrix& text, std::span<const TrainingVideo> videos, S sim,
+                          Read read) {
   std::vector<ImageView> context;
-  nn::Mat<T> f, m, p;
+  nn::Mat<typename Model::scalar_type> f, m, p;
   typename Model::tape_type tape;
+  std::vector<double> scores;
   for (std::size_t v = 0; v < videos.size(); ++v) {
     const TrainingVideo& video = videos[v];
     if (video.motion == arbitrary_motion) continue;
-    const std::size_t n = video.frames.size();
     context_frames(video.frames, model.context_lag(), context);
     model.forward(video.frames, context, f, m, p, tape);
     const auto goal = text.row(Eigen::Index(video.motion));
-    for (std::size_t t = 0; t < n; ++t)
-      readings[std::size_t(video.motion)].push_back(
-          {n - 1 - t, double(sim(p.row(Eigen::Index(t)).template cast<float>(), goal)), v});
+    scores.clear();
+    for (std::size_t t = 0; t < video.frames.size(); ++t)
+      scores.push_back(double(sim(p.row(Eigen::Index(t)).template cast<float>(), goal)));
+    read(v, std::span<const double>(scores));
   }
-  ProgressConcordance out;
+}
+
+// The mean over the motions that have a value (>= 0); `none` is the error when none has.
+inline double mean_over_motions(const std::vector<double>& per_motion, const char* none) {
+  double sum = 0;
   int counted = 0;
-  for (const auto& r : readings) {
-    out.per_motion.push_back(cross_video_concordance(r));
-    if (out.per_motion.back() >= 0) out.mean += out.per_motion.back(), ++counted;
-  }
-  if (counted == 0) throw shape_error("progress_concordance: no motion has two videos to compare");
-  out.mean /= counted;
+  for (double x : per_motion)
+    if (x >= 0) sum += x, ++counted;
+  if (counted == 0) throw shape_error(none);
+  return sum / counted;
+}
+
+}  // namespace detail
+
+// The concordance of `model` on `videos` (motion videos labelled with text-table rows; arbitrary ones are skipped)
+// against `text` (motion_text_table: one row per motion, l^n last).
+template <class Model, class S = NegativeL2>
+ProgressConcordance progress_concordance(const Model& model, const Matrix& text, std::span<const TrainingVideo> videos,
+                                         S sim = {}) {
+  const int motions = check_motion_labels(text, videos, "progress_concordance");
+  auto readings = std::vector<std::vector<ProgressReading>>(std::size_t(motions));
+  detail::read_motion_progress(model, text, videos, sim, [&](std::size_t v, std::span<const double> scores) {
+    for (std::size_t t = 0; t < scores.size(); ++t)
+      readings[std::size_t(videos[v].motion)].push_back({scores.size() - 1 - t, scores[t], v});
+  });
+  ProgressConcordance out;
+  for (const auto& r : readings) out.per_motion.push_back(cross_video_concordance(r));
+  out.mean = detail::mean_over_motions(out.per_motion, "progress_concordance: no motion has two videos to compare");
+  return out;
+}
+
+// Each motion's mean deepest_fall of S(p, l^b) along its videos of `videos` (as progress_concordance reads them).
+// Lower is better. It reads the distances, not the potential: a deepest fall is a share of a video's own range,
+// so the affine WellPosedProgress (lambda_m, chosen after training) leaves it as it is, but for its clamp.
+template <class Model, class S = NegativeL2>
+ProgressFalls progress_falls(const Model& model, const Matrix& text, std::span<const TrainingVideo> videos,
+                             S sim = {}) {
+  const int motions = check_motion_labels(text, videos, "progress_falls");
+  std::vector<double> sum(std::size_t(motions), 0.0);
+  std::vector<int> count(std::size_t(motions), 0);
+  detail::read_motion_progress(model, text, videos, sim, [&](std::size_t v, std::span<const double> scores) {
+    const auto b = std::size_t(videos[v].motion);
+    sum[b] += deepest_fall(scores), ++count[b];
+  });
+  ProgressFalls out;
+  for (std::size_t b = 0; b < sum.size(); ++b) out.per_motion.push_back(count[b] ? sum[b] / count[b] : -1.0);
+  out.mean = detail::mean_over_motions(out.per_motion, "progress_falls: no motion video to score");
   return out;
 }
 
