@@ -360,15 +360,28 @@ TEST_CASE("eval-reward reads the motions in order with --in-order-motions", "[to
 }
 
 // eval-reward's "motion_videos": the scores experiment's --mpe-candidates chooses by, on the split's motion videos,
-// as victor/motion/validation.hpp computes them for the same MPE and videos.
-TEST_CASE("eval-reward scores the split's motion videos as experiment scores its MPE candidates", "[toyworld][cli]") {
+// as victor/motion/validation.hpp computes them for the same MPE and videos; and --curves, phi along the split's
+// task videos, one panel per task, as a PNG. A small dataset (3 videos a motion, 1 a task, all in the train
+// split) keeps both cheap under the sanitizers.
+TEST_CASE("eval-reward scores the split's motion videos as experiment scores MPEs and draws phi with --curves",
+          "[toyworld][cli]") {
   namespace tw = victor::toyworld;
   const auto schema = victor::schemas::paper_sim();
-  const auto j = evaluated(tiny_learned().model, " --split train")["motion_videos"];
+  const fs::path data = scratch("learn-data-few"), png = scratch("learn-curves.png");
+  REQUIRE(run_toyworld("make-dataset --per-motion 3 --per-task 1 --arbitrary 2 --per-misordered 1 --seed 3 --out " +
+                       data.string()) == 0);
+  fs::remove(png);
+  const std::string eval = "eval-reward --data " + data.string() + " --model " + tiny_learned().model.string();
+  const auto r =
+      victor::test::run_shell(victor::test::toyworld_command(eval + " --split train --curves " + png.string()));
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto report = nlohmann::json::parse(r.out);
+  const auto j = report["motion_videos"];
   const tw::LearnedReward model = tw::LearnedReward::load(tiny_learned().model, *schema);
-  const tw::DatasetReader val(tiny_learned().data, tw::Split::train);
-  const auto videos = tw::episode_videos(val, tw::EpisodeKind::motion, tw::SchemaMap(*schema));
-  REQUIRE_FALSE(videos.empty());
+  const tw::DatasetReader train(data, tw::Split::train);
+  const auto videos = tw::episode_videos(train, tw::EpisodeKind::motion, tw::SchemaMap(*schema));
+  REQUIRE(videos.size() == 3 * schema->motions.size());
   const victor::Matrix text = victor::motion_text_table(*schema, model.text);
   const auto falls = victor::progress_falls(model.mpe, text, videos);
   const auto concordance = victor::progress_concordance(model.mpe, text, videos);
@@ -380,29 +393,14 @@ TEST_CASE("eval-reward scores the split's motion videos as experiment scores its
     REQUIRE(j[key]["per_motion"].size() == schema->motions.size());
     for (std::size_t b = 0; b < schema->motions.size(); ++b) {
       INFO(schema->motions[b]);
-      const auto& got = j[key]["per_motion"][schema->motions[b]];
-      if (per_motion[b] < 0) CHECK(got.is_null());
-      else CHECK(got.get<double>() == Approx(per_motion[b]).epsilon(1e-12));
+      CHECK(j[key]["per_motion"][schema->motions[b]].get<double>() == Approx(per_motion[b]).epsilon(1e-12));
     }
   }
   CHECK(j["progress_falls"]["mean"].get<double>() >= 0);
   CHECK(j["progress_falls"]["mean"].get<double>() <= 1);
-  // The tiny validation split holds at most one video of each motion: no pair to rank, so no concordance (null,
-  // not an error), while each video still has its falls.
-  const auto one_each = evaluated(tiny_learned().model, "")["motion_videos"];
-  CHECK(one_each["progress_concordance"]["mean"].is_null());
-  for (const auto& [motion, value] : one_each["progress_concordance"]["per_motion"].items()) CHECK(value.is_null());
-  CHECK(one_each["progress_falls"]["mean"].is_number());
-}
 
-// --curves: phi along the split's task videos, one panel per task that has one, as a PNG; the report is unchanged.
-TEST_CASE("eval-reward --curves draws phi along the task videos as a PNG", "[toyworld][cli]") {
-  const fs::path png = scratch("learn-curves.png");
-  fs::remove(png);
-  const auto drawn = evaluated(tiny_learned().model, " --split train --curves " + png.string());
-  CHECK(drawn == evaluated(tiny_learned().model, " --split train"));
   const victor::Image figure = victor::io::load_image(png);
-  const std::size_t tasks = drawn["potential_spearman_per_task"].size();
+  const std::size_t tasks = report["potential_spearman_per_task"].size();
   REQUIRE(tasks >= 4);
   CHECK(figure.width == 3 * 560);  // three panels a row
   CHECK(figure.height > int((tasks + 2) / 3) * 380);  // and a title above them
@@ -413,9 +411,9 @@ TEST_CASE("eval-reward --curves draws phi along the task videos as a PNG", "[toy
   const double share = double(ink) / double(figure.width * figure.height);
   CHECK(share > 0.02);  // axes, text and curves
   CHECK(share < 0.6);   // on a white ground
-  refused(eval_command() + tiny_learned().model.string() + " --curves " + scratch("no-folder").string() + "/phi.png",
-          1, "--curves " + scratch("no-folder").string() + "/phi.png: no folder '" + scratch("no-folder").string() +
-                 "' to write it in");
+  const std::string nowhere = scratch("no-folder").string() + "/phi.png";
+  refused(eval + " --curves " + nowhere, 1,
+          "--curves " + nowhere + ": no folder '" + scratch("no-folder").string() + "' to write it in");
 }
 
 // The MPE alone (experiment's victor_mpe.safetensors), here the tiny learned reward's: eval-reward reads its stages
@@ -453,8 +451,17 @@ TEST_CASE("eval-reward measures an MPE alone or a learned reward with the datase
   CHECK(evaluated(ranged_alone, "")["progress_reached_in_tasks"] == ranged["progress_reached_in_tasks"]);
   CHECK(evaluated(ranged_alone, "")["provenance"] == nlohmann::json::object());
 
-  // The whole model read with the true states too (--states ground-truth) is the MPE alone, to the last digit.
-  auto truth = evaluated(tiny_learned().model, " --states ground-truth");
+  // The tiny validation split holds at most one video of each motion: no pair to rank, so no concordance (null,
+  // not an error), while each video still has its falls.
+  CHECK(j["motion_videos"]["progress_concordance"]["mean"].is_null());
+  for (const auto& [motion, value] : j["motion_videos"]["progress_concordance"]["per_motion"].items())
+    CHECK(value.is_null());
+  CHECK(j["motion_videos"]["progress_falls"]["mean"].is_number());
+  // The whole model read with the true states too (--states ground-truth) is the MPE alone, to the last digit;
+  // drawing phi (--curves) leaves the report as it is.
+  const fs::path truth_png = scratch("learn-curves-truth.png");
+  auto truth = evaluated(tiny_learned().model, " --states ground-truth --curves " + truth_png.string());
+  CHECK(fs::file_size(truth_png) > 0);
   CHECK(truth["states"] == "ground-truth");
   truth["provenance"] = j["provenance"];
   CHECK(truth == j);
