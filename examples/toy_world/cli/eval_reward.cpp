@@ -173,8 +173,6 @@ nlohmann::json progress_reached(const Evaluator& evaluator, const std::optional<
   return out;
 }
 
-// Every metric of the reward model `model` built from `learned`, on the split `val`; the state metrics are null
-// for a model reading ground-truth states.
 // The two scores experiment's --mpe-candidates chooses an MPE by (validation.hpp), on the split's motion videos:
 // each motion's value (null where it has none) and their mean (null when no motion has one).
 nlohmann::json motion_video_scores(const MpeCheckpoint& learned, const Schema& schema, const DatasetReader& val) {
@@ -223,6 +221,9 @@ void write_curves(const std::filesystem::path& png, const PotentialCurves& curve
   rl::plot::write_figure_png(png.string(), figure);
 }
 
+// Every metric of the reward model `model` built from `learned`, on the split `val`; the state metrics are null
+// for a model reading ground-truth states.
+// With `curves`, phi along each task video is kept there too.
 template <class Model>
 nlohmann::json measure(const Model& model, const MpeCheckpoint& learned, const std::shared_ptr<const Schema>& schema,
                        const DatasetReader& val, PotentialCurves* curves) {
