@@ -29,9 +29,11 @@ struct ScriptedModel {
   using scalar_type = float;
   struct tape_type {};
   std::size_t lag = 0;
+  std::size_t* forwards = nullptr;  // counts the calls of forward where set
   std::size_t context_lag() const { return lag; }
   void forward(std::span<const ImageView> frames, std::span<const ImageView> context, nn::Mat<float>&, nn::Mat<float>&,
                nn::Mat<float>& p, tape_type&) const {
+    if (forwards) ++*forwards;
     REQUIRE(context.size() == (lag ? frames.size() : 0));
     p.resize(Eigen::Index(frames.size()), 1);
     for (std::size_t t = 0; t < frames.size(); ++t) {
@@ -122,7 +124,7 @@ TEST_CASE("cross_video_concordance counts exactly as pair by pair, on sets of an
   CHECK_THROWS_WITH(cross_video_concordance(broken), Catch::Contains("reading 1 (video 3, 0 steps to go) scores NaN"));
 }
 
-TEST_CASE("progress_concordance scores each motion's frames against its own text row", "[learn][validation]") {
+TEST_CASE("progress_scores' concordance scores each motion's frames against its own text row", "[learn][validation]") {
   // Text rows: motion 0 at 100, motion 1 at 0, motion 2 at 50, l^n at 200.
   Matrix text(4, 1);
   text << 100, 0, 50, 200;
@@ -135,7 +137,9 @@ TEST_CASE("progress_concordance scores each motion's frames against its own text
   s.add(arbitrary_motion, {200, 0, 200});  // skipped
   for (std::size_t lag : {0, 2}) {
     INFO("context lag " << lag);
-    const ProgressConcordance c = progress_concordance(ScriptedModel{lag}, text, s.videos);
+    std::size_t forwards = 0;
+    const ProgressConcordance c = progress_scores(ScriptedModel{lag, &forwards}, text, s.videos).concordance;
+    CHECK(forwards == 5);  // one pass over the motion videos serves both scores; the arbitrary one is skipped
     REQUIRE(c.per_motion.size() == 3);
     CHECK(c.per_motion[0] == 1.0);
     CHECK(c.per_motion[1] == 0.0);
@@ -144,13 +148,16 @@ TEST_CASE("progress_concordance scores each motion's frames against its own text
   }
 
   s.add(7, {1, 2, 3});
-  CHECK_THROWS_WITH(progress_concordance(ScriptedModel{}, text, s.videos),
-                    Catch::Contains("video 6 has motion 7") && Catch::Contains("0..2"));
-  CHECK_THROWS_WITH(progress_concordance(ScriptedModel{}, Matrix(1, 1), s.videos), Catch::Contains("got 1 rows"));
-  ScriptedVideos single;
+  CHECK_THROWS_WITH(progress_scores(ScriptedModel{}, text, s.videos),
+                    Catch::Contains("progress_scores: video 6 has motion 7") && Catch::Contains("0..2"));
+  CHECK_THROWS_WITH(progress_scores(ScriptedModel{}, Matrix(1, 1), s.videos), Catch::Contains("got 1 rows"));
+  ScriptedVideos single;  // no motion has two videos to compare: no concordance, yet falls
   single.add(0, {1, 2, 3});
   single.add(1, {1, 2, 3});
-  CHECK_THROWS_WITH(progress_concordance(ScriptedModel{}, text, single.videos), Catch::Contains("no motion has two videos"));
+  const ProgressScores one = progress_scores(ScriptedModel{}, text, single.videos);
+  CHECK(one.concordance.mean == -1.0);
+  CHECK(one.concordance.per_motion == std::vector<double>{-1, -1, -1});
+  CHECK(one.falls.mean == Approx(0.5));  // motion 0 rises to its row, motion 1 falls throughout
 }
 
 TEST_CASE("deepest_fall: the largest drop below the best before it as a share of the range", "[learn][validation]") {
@@ -168,7 +175,7 @@ TEST_CASE("deepest_fall: the largest drop below the best before it as a share of
   CHECK_THROWS_WITH(deepest_fall(std::vector<double>{1, std::nan("")}), Catch::Contains("NaN"));
 }
 
-TEST_CASE("progress_falls scores each motion's videos against its own text row", "[learn][validation]") {
+TEST_CASE("progress_scores' falls score each motion's videos against its own text row", "[learn][validation]") {
   // Text rows: motion 0 at 100, motion 1 at 0, motion 2 at 50, l^n at 200; S is -|p - row|.
   Matrix text(4, 1);
   text << 100, 0, 50, 200;
@@ -179,7 +186,7 @@ TEST_CASE("progress_falls scores each motion's videos against its own text row",
   s.add(arbitrary_motion, {200, 0, 200});  // skipped
   for (std::size_t lag : {0, 2}) {
     INFO("context lag " << lag);
-    const ProgressFalls f = progress_falls(ScriptedModel{lag}, text, s.videos);
+    const ProgressFalls f = progress_scores(ScriptedModel{lag}, text, s.videos).falls;
     REQUIRE(f.per_motion.size() == 3);
     CHECK(f.per_motion[0] == Approx(40.0 / 90 / 2));
     CHECK(f.per_motion[1] == 1.0);
@@ -187,12 +194,14 @@ TEST_CASE("progress_falls scores each motion's videos against its own text row",
     CHECK(f.mean == Approx((40.0 / 90 / 2 + 1) / 2));
   }
   s.add(7, {1, 2, 3});
-  CHECK_THROWS_WITH(progress_falls(ScriptedModel{}, text, s.videos),
+  CHECK_THROWS_WITH(progress_scores(ScriptedModel{}, text, s.videos),
                     Catch::Contains("video 4 has motion 7") && Catch::Contains("0..2"));
-  ScriptedVideos arbitrary_only;
+  ScriptedVideos arbitrary_only;  // no motion video: neither score has a value
   arbitrary_only.add(arbitrary_motion, {1, 2});
-  CHECK_THROWS_WITH(progress_falls(ScriptedModel{}, text, arbitrary_only.videos),
-                    Catch::Contains("progress_falls: no motion video to score"));
+  const ProgressScores none = progress_scores(ScriptedModel{}, text, arbitrary_only.videos);
+  CHECK(none.falls.mean == -1.0);
+  CHECK(none.falls.per_motion == std::vector<double>{-1, -1, -1});
+  CHECK(none.concordance.mean == -1.0);
 }
 
 TEST_CASE("a trained MPE's progress on held-out videos ranks better and falls less than an untrained one's",
@@ -205,22 +214,21 @@ TEST_CASE("a trained MPE's progress on held-out videos ranks better and falls le
     nn::Rng rng(seed);
     return Model(PixelEncoder<float>({.input = 16, .hidden = {64}, .dim = 32}, rng), text.dim(), {.hidden = {32}}, rng);
   };
-  const double untrained = progress_concordance(model(10), table, held_out.motion).mean;
-  const double untrained_falls = progress_falls(model(10), table, held_out.motion).mean;
+  const ProgressScores untrained = progress_scores(model(10), table, held_out.motion);
   double trained = 0, trained_falls = 1;
-  for (std::uint64_t attempt = 0; attempt < 3 && (trained < 0.8 || trained_falls > 0.5 * untrained_falls);
+  for (std::uint64_t attempt = 0; attempt < 3 && (trained < 0.8 || trained_falls > 0.5 * untrained.falls.mean);
        ++attempt) {  // bounded retries
     Model m = model(10 + attempt);
     MpeTrainer trainer(m, table, {.steps = test::scaled_steps(240), .motion_videos = 16, .arbitrary_videos = 4,
                                   .adam = {.lr = 3e-3}, .weights = {}, .seed = attempt});
     trainer.train(train.motion, train.arbitrary);
-    trained = progress_concordance(m, table, held_out.motion).mean;
-    trained_falls = progress_falls(m, table, held_out.motion).mean;
+    const ProgressScores scores = progress_scores(m, table, held_out.motion);
+    trained = scores.concordance.mean, trained_falls = scores.falls.mean;
   }
   CHECK(trained >= 0.8);
-  CHECK(untrained < 0.7);
-  INFO("progress falls: trained " << trained_falls << ", untrained " << untrained_falls);
-  CHECK(trained_falls <= 0.5 * untrained_falls);
+  CHECK(untrained.concordance.mean < 0.7);
+  INFO("progress falls: trained " << trained_falls << ", untrained " << untrained.falls.mean);
+  CHECK(trained_falls <= 0.5 * untrained.falls.mean);
 }
 
 TEST_CASE("choose_lambda_m: the largest mean distance to the motion's text at its videos' first frames", "[learn][validation]") {

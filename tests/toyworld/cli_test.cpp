@@ -383,11 +383,10 @@ TEST_CASE("eval-reward scores the split's motion videos as experiment scores MPE
   const auto videos = tw::episode_videos(train, tw::EpisodeKind::motion, tw::SchemaMap(*schema));
   REQUIRE(videos.size() == 3 * schema->motions.size());
   const victor::Matrix text = victor::motion_text_table(*schema, model.text);
-  const auto falls = victor::progress_falls(model.mpe, text, videos);
-  const auto concordance = victor::progress_concordance(model.mpe, text, videos);
+  const auto scores = victor::progress_scores(model.mpe, text, videos);
   for (const auto& [key, per_motion, mean] :
-       {std::tuple{"progress_falls", falls.per_motion, falls.mean},
-        std::tuple{"progress_concordance", concordance.per_motion, concordance.mean}}) {
+       {std::tuple{"progress_falls", scores.falls.per_motion, scores.falls.mean},
+        std::tuple{"progress_concordance", scores.concordance.per_motion, scores.concordance.mean}}) {
     INFO(key);
     CHECK(j[key]["mean"].get<double>() == Approx(mean).epsilon(1e-12));
     REQUIRE(j[key]["per_motion"].size() == schema->motions.size());
@@ -414,6 +413,10 @@ TEST_CASE("eval-reward scores the split's motion videos as experiment scores MPE
   const std::string nowhere = scratch("no-folder").string() + "/phi.png";
   refused(eval + " --curves " + nowhere, 1,
           "--curves " + nowhere + ": no folder '" + scratch("no-folder").string() + "' to write it in");
+  fs::remove(png);  // this dataset's validation split is empty: refused before measuring, and nothing written
+  refused(eval + " --split validation --curves " + png.string(), 1,
+          "--curves " + png.string() + ": the validation split of '" + data.string() + "' has no task videos to draw");
+  CHECK_FALSE(fs::exists(png));
 }
 
 // The MPE alone (experiment's victor_mpe.safetensors), here the tiny learned reward's: eval-reward reads its stages

@@ -83,10 +83,10 @@ struct MpeSettings {
   FilteredSelection selection = tw::LearnedRewardSettings{}.selection;
   float lambda_c = tw::LearnedRewardSettings{}.lambda_c;
   // MPEs trained from different seeds, of which `victor` keeps the one whose progress best ranks held-out motion
-  // videos' frames by steps to go (progress_concordance); candidate 0 has train.seed itself. One, the paper's, by
-  // default: keeping the best of 3 was not shown to raise PPO success. Against candidate 0 alone it changed the sum
-  // of mean success over 4 short tasks (9 PPO seeds each) by -0.43, -0.25, 0, +0.28 and +0.62 on 5 video sets,
-  // a mean of +0.04 against a standard error of about 0.2 (issue 5's notes).
+  // videos' frames by steps to go (the concordance of progress_scores); candidate 0 has train.seed itself. One, the
+  // paper's, by default: keeping the best of 3 was not shown to raise PPO success. Against candidate 0 alone it
+  // changed the sum of mean success over 4 short tasks (9 PPO seeds each) by -0.43, -0.25, 0, +0.28 and +0.62 on 5
+  // video sets, a mean of +0.04 against a standard error of about 0.2 (issue 5's notes).
   int candidates = 1;
   // What `victor` keeps the candidate by, on the held-out motion videos: the highest progress concordance, or the
   // lowest progress falls (validation.hpp). Concordance by default, the score the notes above measured. By falls,
@@ -152,8 +152,8 @@ struct TrainedMpe {
   ProgressRange range;
   float lambda_m = 36;
   std::uint64_t seed = 0;    // MpeTrainConfig::seed
-  double concordance = -1;   // progress_concordance on the validation videos; -1 when not measured
-  double falls = -1;         // progress_falls on them; -1 when not measured
+  double concordance = -1;   // progress_scores on the validation videos, each -1 when not measured
+  double falls = -1;
 };
 
 // The toy task's knowledge from the offline decomposer over the paper-sim schema (§4.1).
@@ -188,8 +188,11 @@ inline TrainedMpe train_victor(MpeSettings s, int candidate, const VideoSet& mot
   const Matrix text = motion_text_table(*schema, s.text);
   s.train.seed = candidate_seed(s, candidate);
   TrainedMpe mpe = train_mpe(s, text, motions, arbitrary, stage_rivals(*schema), stage_neighbours(*schema));
-  mpe.concordance = progress_concordance(mpe.model, text, validation.videos).mean;
-  mpe.falls = progress_falls(mpe.model, text, validation.videos).mean;
+  const ProgressScores scores = progress_scores(mpe.model, text, validation.videos);
+  if (scores.concordance.mean < 0)
+    throw shape_error("train_victor: no motion has two validation videos to score the MPE's progress concordance on");
+  mpe.concordance = scores.concordance.mean;
+  mpe.falls = scores.falls.mean;
   if (s.held_out_range)
     mpe.range = measure_progress_range(mpe.model, text, std::span<const TrainingVideo>(validation.videos));
   return mpe;

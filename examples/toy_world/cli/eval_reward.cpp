@@ -179,25 +179,15 @@ nlohmann::json motion_video_scores(const MpeCheckpoint& learned, const Schema& s
   const SchemaMap map(schema);
   const std::vector<TrainingVideo> videos = episode_videos(val, EpisodeKind::motion, map);
   const Matrix text = motion_text_table(schema, learned.text);
-  const auto scored = [&](const std::vector<double>& per_motion) {
-    nlohmann::json out = {{"mean", nullptr}, {"per_motion", nlohmann::json::object()}};
-    double sum = 0;
-    int counted = 0;
-    for (std::size_t b = 0; b < per_motion.size(); ++b) {
-      const bool has = per_motion[b] >= 0;
-      out["per_motion"][schema.motions[b]] = has ? nlohmann::json(per_motion[b]) : nlohmann::json();
-      if (has) sum += per_motion[b], ++counted;
-    }
-    if (counted) out["mean"] = sum / counted;
+  const auto scored = [&](const auto& score) {  // a ProgressConcordance or ProgressFalls, -1 as null
+    const auto value = [](double x) { return x >= 0 ? nlohmann::json(x) : nlohmann::json(); };
+    nlohmann::json out = {{"mean", value(score.mean)}, {"per_motion", nlohmann::json::object()}};
+    for (std::size_t b = 0; b < score.per_motion.size(); ++b)
+      out["per_motion"][schema.motions[b]] = value(score.per_motion[b]);
     return out;
   };
-  std::vector<double> concordance(schema.motions.size(), -1.0), falls(schema.motions.size(), -1.0);
-  std::vector<int> of_motion(schema.motions.size());
-  for (const auto& v : videos) ++of_motion[std::size_t(v.motion)];
-  if (!videos.empty()) falls = progress_falls(learned.mpe, text, videos).per_motion;
-  if (std::any_of(of_motion.begin(), of_motion.end(), [](int n) { return n >= 2; }))  // a pair to compare
-    concordance = progress_concordance(learned.mpe, text, videos).per_motion;
-  return {{"progress_concordance", scored(concordance)}, {"progress_falls", scored(falls)}};
+  const ProgressScores scores = progress_scores(learned.mpe, text, videos);
+  return {{"progress_concordance", scored(scores.concordance)}, {"progress_falls", scored(scores.falls)}};
 }
 
 // phi along each task video, by task (the --curves figure).
@@ -217,7 +207,6 @@ void write_curves(const std::filesystem::path& png, const PotentialCurves& curve
     }
     figure.charts.push_back(std::move(chart));
   }
-  if (figure.charts.empty()) throw format_error("--curves: the split has no task videos to draw");
   rl::plot::write_figure_png(png.string(), figure);
 }
 
@@ -477,6 +466,9 @@ int run(const std::vector<std::string>& argv) {
     const auto folder = std::filesystem::path(*curves_png).parent_path();
     if (!folder.empty() && !std::filesystem::is_directory(folder))
       throw io_error("--curves " + *curves_png + ": no folder '" + folder.string() + "' to write it in");
+    if (val.episodes_of(EpisodeKind::task).empty())
+      throw format_error("--curves " + *curves_png + ": the " + split + " split of '" + data_dir.string() +
+                         "' has no task videos to draw");
   }
   PotentialCurves curves(task_names.size());
   PotentialCurves* drawn = curves_png ? &curves : nullptr;

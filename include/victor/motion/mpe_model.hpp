@@ -29,7 +29,7 @@ struct MpeHeadConfig {
 };
 
 // The motion context of frame t of a video: the frame `lag` steps earlier, the video's first where there is none.
-// The trainer and progress_concordance call it; the streaming evaluator keeps the same rule with its ring buffer of
+// The trainer and progress_scores call it; the streaming evaluator keeps the same rule with its ring buffer of
 // recent embeddings (MotionProgressEvaluator::recall_context), since it sees one frame at a time.
 constexpr std::size_t context_index(std::size_t t, std::size_t lag) { return t >= lag ? t - lag : 0; }
 

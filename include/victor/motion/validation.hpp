@@ -29,7 +29,7 @@ namespace victor {
 
 struct ProgressConcordance {
   std::vector<double> per_motion;  // per row of the text table but the last (l^n); -1 where fewer than 2 videos
-  double mean = 0;                 // over the motions that have a value
+  double mean = -1;                // over the motions that have a value; -1 when none has
 };
 
 // One frame's reading: its steps to go in its video, S(p, l^b), and which video it is from.
@@ -115,7 +115,7 @@ inline double cross_video_concordance(std::span<const ProgressReading> r) {
 
 struct ProgressFalls {
   std::vector<double> per_motion;  // per row of the text table but the last (l^n); -1 where the motion has no video
-  double mean = 0;                 // over the motions that have a value
+  double mean = -1;                // over the motions that have a value; -1 when none has
 };
 
 // The deepest drop of `scores` below the best score before it, as a share of their range (highest less lowest):
@@ -157,51 +157,47 @@ void read_motion_progress(const Model& model, const Matrix& text, std::span<cons
   }
 }
 
-// The mean over the motions that have a value (>= 0); `none` is the error when none has.
-inline double mean_over_motions(const std::vector<double>& per_motion, const char* none) {
+// The mean over the motions that have a value (>= 0); -1 when none has.
+inline double mean_over_motions(const std::vector<double>& per_motion) {
   double sum = 0;
   int counted = 0;
   for (double x : per_motion)
     if (x >= 0) sum += x, ++counted;
-  if (counted == 0) throw shape_error(none);
-  return sum / counted;
+  return counted ? sum / counted : -1.0;
 }
 
 }  // namespace detail
 
-// The concordance of `model` on `videos` (motion videos labelled with text-table rows; arbitrary ones are skipped)
-// against `text` (motion_text_table: one row per motion, l^n last).
-template <class Model, class S = NegativeL2>
-ProgressConcordance progress_concordance(const Model& model, const Matrix& text, std::span<const TrainingVideo> videos,
-                                         S sim = {}) {
-  const int motions = check_motion_labels(text, videos, "progress_concordance");
-  auto readings = std::vector<std::vector<ProgressReading>>(std::size_t(motions));
-  detail::read_motion_progress(model, text, videos, sim, [&](std::size_t v, std::span<const double> scores) {
-    for (std::size_t t = 0; t < scores.size(); ++t)
-      readings[std::size_t(videos[v].motion)].push_back({scores.size() - 1 - t, scores[t], v});
-  });
-  ProgressConcordance out;
-  for (const auto& r : readings) out.per_motion.push_back(cross_video_concordance(r));
-  out.mean = detail::mean_over_motions(out.per_motion, "progress_concordance: no motion has two videos to compare");
-  return out;
-}
+// Both scores of `model` on `videos` (motion videos labelled with text-table rows; arbitrary ones are skipped)
+// against `text` (motion_text_table: one row per motion, l^n last), from one pass of the MPE over the frames, the
+// costly part. A mean is -1 when no motion has a value: none with two videos to compare for the concordance, none
+// with a video for the falls. The falls read the distances, not the potential: a deepest fall is a share of a
+// video's own range, so the affine WellPosedProgress (lambda_m, chosen after training) leaves it as it is, but for
+// its clamp.
+struct ProgressScores {
+  ProgressConcordance concordance;
+  ProgressFalls falls;
+};
 
-// Each motion's mean deepest_fall of S(p, l^b) along its videos of `videos` (as progress_concordance reads them).
-// Lower is better. It reads the distances, not the potential: a deepest fall is a share of a video's own range,
-// so the affine WellPosedProgress (lambda_m, chosen after training) leaves it as it is, but for its clamp.
 template <class Model, class S = NegativeL2>
-ProgressFalls progress_falls(const Model& model, const Matrix& text, std::span<const TrainingVideo> videos,
-                             S sim = {}) {
-  const int motions = check_motion_labels(text, videos, "progress_falls");
-  std::vector<double> sum(std::size_t(motions), 0.0);
-  std::vector<int> count(std::size_t(motions), 0);
+ProgressScores progress_scores(const Model& model, const Matrix& text, std::span<const TrainingVideo> videos,
+                               S sim = {}) {
+  const auto motions = std::size_t(check_motion_labels(text, videos, "progress_scores"));
+  auto readings = std::vector<std::vector<ProgressReading>>(motions);
+  std::vector<double> fall_sum(motions, 0.0);
+  std::vector<int> count(motions, 0);
   detail::read_motion_progress(model, text, videos, sim, [&](std::size_t v, std::span<const double> scores) {
     const auto b = std::size_t(videos[v].motion);
-    sum[b] += deepest_fall(scores), ++count[b];
+    for (std::size_t t = 0; t < scores.size(); ++t) readings[b].push_back({scores.size() - 1 - t, scores[t], v});
+    fall_sum[b] += deepest_fall(scores), ++count[b];
   });
-  ProgressFalls out;
-  for (std::size_t b = 0; b < sum.size(); ++b) out.per_motion.push_back(count[b] ? sum[b] / count[b] : -1.0);
-  out.mean = detail::mean_over_motions(out.per_motion, "progress_falls: no motion video to score");
+  ProgressScores out;
+  for (std::size_t b = 0; b < motions; ++b) {
+    out.concordance.per_motion.push_back(cross_video_concordance(readings[b]));
+    out.falls.per_motion.push_back(count[b] ? fall_sum[b] / count[b] : -1.0);
+  }
+  out.concordance.mean = detail::mean_over_motions(out.concordance.per_motion);
+  out.falls.mean = detail::mean_over_motions(out.falls.per_motion);
   return out;
 }
 
