@@ -89,10 +89,10 @@ struct MpeSettings {
   // video sets, a mean of +0.04 against a standard error of about 0.2 (issue 5's notes).
   int candidates = 1;
   // What `victor` keeps the candidate by, on the held-out motion videos: the highest progress concordance, or the
-  // lowest progress falls (validation.hpp). Concordance by default, the score the notes above measured. By falls,
-  // of 3 on video set 2 (whose two better candidates tie on concordance, .890) the 11-task success sum (3 PPO
-  // seeds) was 3.58 against candidate 0's 2.95, about one standard error; its reach fell, .14 against .42, though
-  // its phi rose more steadily along the reach's task videos (issue 5's notes).
+  // lowest progress falls (validation.hpp). Concordance by default, the score the notes above measured. Neither
+  // chose better than the seed: of 3, against candidate 0, the 11-task success sum (3 PPO seeds) changed by -1.96,
+  // 0, +0.63 and 0 by falls on video sets 0, 1, 2 and 4, and by -1.96, -0.29, +0.63 or untested (a tie) and 0 by
+  // concordance; the candidates' scores differ by .001 to .012 (issue 5's notes).
   CandidateScore candidate_score = CandidateScore::concordance;
   // Instead of keeping one candidate, `victor` averages the potentials of all of them (MeanReward). Off: with 3,
   // the 4-task success sum (9 PPO seeds) was 1.71 and 1.22 on 2 video sets, against 2.09 and 0.95 for candidate 0
